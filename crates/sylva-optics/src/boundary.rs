@@ -1,0 +1,153 @@
+//! The tile's prism and the periodic boundary (PHYSICS.md, "Boundary condition").
+//!
+//! A ray is traced inside the prism [x0, x1] × [y0, y1] × [z_bottom, z_top] only. Under the
+//! periodic boundary a ray that leaves through a side face re-enters through the opposite face
+//! with the same direction; the re-entry coordinate is set exactly to the opposite face, so no
+//! rounding drift accumulates over many wraps.
+
+use glam::Vec3;
+
+/// Most side-face crossings one ray segment may make before it is declared escaped (going up)
+/// or lost (going down); reached only by rays within about 1e-3 rad of the horizontal.
+pub const MAX_WRAPS: u32 = 4096;
+
+/// The tile's prism.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Prism {
+    /// West and east faces, x0 < x1.
+    pub x: [f32; 2],
+    /// South and north faces, y0 < y1.
+    pub y: [f32; 2],
+    /// The bottom (below all content) and the top (above all content).
+    pub z: [f32; 2],
+}
+
+/// Where a ray leaves the prism first.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Exit {
+    /// Through the top, at distance t: the ray has escaped to the sky.
+    Top(f32),
+    /// Through the bottom, at distance t: the ray is lost.
+    Bottom(f32),
+    /// Through a side face at distance t; `axis` 0 is x, 1 is y.
+    Side {
+        /// Distance along the ray.
+        t: f32,
+        /// 0 for an x face, 1 for a y face.
+        axis: usize,
+    },
+}
+
+impl Prism {
+    /// The first face the ray from `o` (inside the prism) along `d` crosses.
+    pub fn exit(&self, o: Vec3, d: Vec3) -> Exit {
+        let tx = face_distance(o.x, d.x, self.x);
+        let ty = face_distance(o.y, d.y, self.y);
+        let tz = face_distance(o.z, d.z, self.z);
+        if tz <= tx && tz <= ty {
+            if d.z > 0.0 {
+                Exit::Top(tz)
+            } else {
+                Exit::Bottom(tz)
+            }
+        } else if tx <= ty {
+            Exit::Side { t: tx, axis: 0 }
+        } else {
+            Exit::Side { t: ty, axis: 1 }
+        }
+    }
+
+    /// The point where a ray that left through side face `axis` at `p` re-enters the tile:
+    /// that coordinate is set exactly to the opposite face.
+    pub fn wrap_through(&self, mut p: Vec3, d: Vec3, axis: usize) -> Vec3 {
+        let (lo, hi) = if axis == 0 {
+            (self.x[0], self.x[1])
+        } else {
+            (self.y[0], self.y[1])
+        };
+        let v = if d[axis] > 0.0 { lo } else { hi };
+        p[axis] = v;
+        // The other horizontal coordinate may sit a rounding error outside after a corner exit.
+        let other = 1 - axis;
+        let (olo, ohi) = if other == 0 {
+            (self.x[0], self.x[1])
+        } else {
+            (self.y[0], self.y[1])
+        };
+        p[other] = p[other].clamp(olo, ohi);
+        p
+    }
+
+    /// A point moved into the tile by whole tile periods in x and y (the periodic image).
+    pub fn wrap_point(&self, p: Vec3) -> Vec3 {
+        Vec3::new(
+            wrap_coord(p.x, self.x[0], self.x[1]),
+            wrap_coord(p.y, self.y[0], self.y[1]),
+            p.z,
+        )
+    }
+
+    /// Whether `p` lies inside the prism's footprint (closed interval).
+    pub fn contains_xy(&self, p: Vec3) -> bool {
+        p.x >= self.x[0] && p.x <= self.x[1] && p.y >= self.y[0] && p.y <= self.y[1]
+    }
+}
+
+/// Distance along a ray coordinate to the face it travels toward (infinite when parallel).
+fn face_distance(o: f32, d: f32, faces: [f32; 2]) -> f32 {
+    if d > 0.0 {
+        ((faces[1] - o) / d).max(0.0)
+    } else if d < 0.0 {
+        ((faces[0] - o) / d).max(0.0)
+    } else {
+        f32::INFINITY
+    }
+}
+
+/// `v` moved into [lo, hi) by whole periods.
+pub fn wrap_coord(v: f32, lo: f32, hi: f32) -> f32 {
+    let w = hi - lo;
+    let r = lo + (v - lo).rem_euclid(w);
+    if r >= hi {
+        lo
+    } else {
+        r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const P: Prism = Prism {
+        x: [0.0, 10.0],
+        y: [0.0, 20.0],
+        z: [0.0, 5.0],
+    };
+
+    #[test]
+    fn exits_through_the_nearest_face() {
+        let o = Vec3::new(9.0, 10.0, 1.0);
+        assert_eq!(P.exit(o, Vec3::X), Exit::Side { t: 1.0, axis: 0 });
+        assert_eq!(P.exit(o, Vec3::Z), Exit::Top(4.0));
+        assert_eq!(P.exit(o, -Vec3::Z), Exit::Bottom(1.0));
+        assert_eq!(P.exit(o, -Vec3::Y), Exit::Side { t: 10.0, axis: 1 });
+    }
+
+    #[test]
+    fn wrap_lands_on_the_opposite_face() {
+        let p = P.wrap_through(Vec3::new(10.0, 3.0, 1.0), Vec3::X, 0);
+        assert_eq!(p, Vec3::new(0.0, 3.0, 1.0));
+        let p = P.wrap_through(Vec3::new(4.0, 0.0, 1.0), -Vec3::Y, 1);
+        assert_eq!(p, Vec3::new(4.0, 20.0, 1.0));
+    }
+
+    #[test]
+    fn wrap_point_uses_whole_periods() {
+        assert_eq!(
+            P.wrap_point(Vec3::new(-1.0, 45.0, 2.0)),
+            Vec3::new(9.0, 5.0, 2.0)
+        );
+        assert_eq!(wrap_coord(10.0, 0.0, 10.0), 0.0);
+    }
+}

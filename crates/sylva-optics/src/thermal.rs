@@ -1,0 +1,214 @@
+//! Band-mean Planck radiance and its inverse (PHYSICS.md, "Thermal bands").
+//!
+//! Radiance is spectral radiance averaged over the band, in W m⁻² sr⁻¹ µm⁻¹:
+//! L(T) = (1/(λ2 − λ1)) ∫ B_λ(λ, T) dλ. The integral uses composite Gauss–Legendre quadrature in
+//! `f64` (relative error below 1e-12 for bands of the thermal infrared). [`PlanckTable`] tabulates
+//! L and dL/dT so that per-pixel inversion is a cubic Hermite solve, accurate to far below 1e-4 K.
+
+/// First radiation constant for radiance, 2hc² (W m² sr⁻¹).
+pub const C1: f64 = 2.0 * 6.626_070_15e-34 * 299_792_458.0 * 299_792_458.0;
+/// Second radiation constant, hc/k (m K).
+pub const C2: f64 = 6.626_070_15e-34 * 299_792_458.0 / 1.380_649e-23;
+
+/// Planck's spectral radiance B_λ at wavelength `lambda_um` (µm) and temperature `t_k` (K), in
+/// W m⁻² sr⁻¹ µm⁻¹.
+pub fn planck(lambda_um: f64, t_k: f64) -> f64 {
+    let l = lambda_um * 1e-6;
+    let x = C2 / (l * t_k);
+    C1 / (l.powi(5) * x.exp_m1()) * 1e-6
+}
+
+/// ∂B_λ/∂T at `lambda_um` and `t_k`, in W m⁻² sr⁻¹ µm⁻¹ K⁻¹.
+pub fn planck_dt(lambda_um: f64, t_k: f64) -> f64 {
+    let l = lambda_um * 1e-6;
+    let x = C2 / (l * t_k);
+    let em1 = x.exp_m1();
+    C1 / l.powi(5) * 1e-6 * (x / t_k) * (em1 + 1.0) / (em1 * em1)
+}
+
+const GL_NODES: [f64; 4] = [
+    -0.861_136_311_594_052_6,
+    -0.339_981_043_584_856_3,
+    0.339_981_043_584_856_3,
+    0.861_136_311_594_052_6,
+];
+const GL_WEIGHTS: [f64; 4] = [
+    0.347_854_845_137_453_9,
+    0.652_145_154_862_546_1,
+    0.652_145_154_862_546_1,
+    0.347_854_845_137_453_9,
+];
+
+fn band_mean_of(range_um: [f64; 2], f: impl Fn(f64) -> f64) -> f64 {
+    let [a, b] = range_um;
+    let n = 256;
+    let h = (b - a) / n as f64;
+    let mut sum = 0.0;
+    for i in 0..n {
+        let mid = a + (i as f64 + 0.5) * h;
+        for k in 0..4 {
+            sum += GL_WEIGHTS[k] * f(mid + 0.5 * h * GL_NODES[k]);
+        }
+    }
+    sum * 0.5 * h / (b - a)
+}
+
+/// Band-mean spectral radiance over `range_um` = [λ1, λ2] (µm) at `t_k`, W m⁻² sr⁻¹ µm⁻¹.
+pub fn band_radiance(range_um: [f64; 2], t_k: f64) -> f64 {
+    band_mean_of(range_um, |l| planck(l, t_k))
+}
+
+/// d(band radiance)/dT, W m⁻² sr⁻¹ µm⁻¹ K⁻¹.
+pub fn band_radiance_dt(range_um: [f64; 2], t_k: f64) -> f64 {
+    band_mean_of(range_um, |l| planck_dt(l, t_k))
+}
+
+/// The temperature whose band radiance is `radiance`, by bisection on the exact integral
+/// (slow; [`PlanckTable::temperature`] is the per-pixel path). NaN for non-positive radiance.
+pub fn band_temperature_exact(range_um: [f64; 2], radiance: f64) -> f64 {
+    if !(radiance > 0.0) {
+        return f64::NAN;
+    }
+    let (mut lo, mut hi) = (1.0f64, 20_000.0f64);
+    for _ in 0..80 {
+        let mid = 0.5 * (lo + hi);
+        if band_radiance(range_um, mid) < radiance {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Brightness temperature by the band-centre approximation the peer models use: Planck inverted
+/// in closed form at λc = (λ1 + λ2)/2. Kept to show its difference from the band integral.
+pub fn band_centre_temperature(range_um: [f64; 2], radiance: f64) -> f64 {
+    let lc = 0.5 * (range_um[0] + range_um[1]);
+    let l = lc * 1e-6;
+    C2 / (l * (1.0 + C1 * 1e-6 / (l.powi(5) * radiance)).ln())
+}
+
+/// Band radiance and its derivative tabulated on a uniform temperature grid, for fast inversion.
+#[derive(Clone, Debug)]
+pub struct PlanckTable {
+    range_um: [f64; 2],
+    t0: f64,
+    dt: f64,
+    l: Vec<f64>,
+    dl: Vec<f64>,
+}
+
+impl PlanckTable {
+    /// Lowest tabulated temperature (K); outside the table the exact bisection is used.
+    pub const T_MIN: f64 = 150.0;
+    /// Highest tabulated temperature (K).
+    pub const T_MAX: f64 = 450.0;
+
+    /// Tabulates the band `range_um` (µm) from 150 K to 450 K every 0.5 K.
+    pub fn new(range_um: [f64; 2]) -> Self {
+        let dt = 0.5;
+        let n = ((Self::T_MAX - Self::T_MIN) / dt) as usize + 1;
+        let t = |i: usize| Self::T_MIN + i as f64 * dt;
+        PlanckTable {
+            range_um,
+            t0: Self::T_MIN,
+            dt,
+            l: (0..n).map(|i| band_radiance(range_um, t(i))).collect(),
+            dl: (0..n).map(|i| band_radiance_dt(range_um, t(i))).collect(),
+        }
+    }
+
+    /// The band this table is for (µm).
+    pub fn range_um(&self) -> [f64; 2] {
+        self.range_um
+    }
+
+    /// Band radiance at `t_k` (exact integral; cheap enough for per-material constants).
+    pub fn radiance(&self, t_k: f64) -> f64 {
+        band_radiance(self.range_um, t_k)
+    }
+
+    /// Brightness temperature of `radiance` (K), to better than 1e-6 K inside the table; NaN for
+    /// non-positive or NaN radiance.
+    pub fn temperature(&self, radiance: f64) -> f64 {
+        if !(radiance > 0.0) {
+            return f64::NAN;
+        }
+        let last = self.l.len() - 1;
+        if radiance < self.l[0] || radiance > self.l[last] {
+            return band_temperature_exact(self.range_um, radiance);
+        }
+        // The first node whose radiance is ≥ the target; the root lies in [i − 1, i].
+        let i = self.l.partition_point(|&v| v < radiance).clamp(1, last);
+        let (l0, l1) = (self.l[i - 1], self.l[i]);
+        let (d0, d1) = (self.dl[i - 1] * self.dt, self.dl[i] * self.dt);
+        let hermite = |s: f64| {
+            let s2 = s * s;
+            let s3 = s2 * s;
+            (2.0 * s3 - 3.0 * s2 + 1.0) * l0
+                + (s3 - 2.0 * s2 + s) * d0
+                + (-2.0 * s3 + 3.0 * s2) * l1
+                + (s3 - s2) * d1
+        };
+        let hermite_ds = |s: f64| {
+            let s2 = s * s;
+            (6.0 * s2 - 6.0 * s) * l0
+                + (3.0 * s2 - 4.0 * s + 1.0) * d0
+                + (-6.0 * s2 + 6.0 * s) * l1
+                + (3.0 * s2 - 2.0 * s) * d1
+        };
+        let mut s = ((radiance - l0) / (l1 - l0)).clamp(0.0, 1.0);
+        for _ in 0..8 {
+            let step = (hermite(s) - radiance) / hermite_ds(s);
+            s = (s - step).clamp(0.0, 1.0);
+            if step.abs() < 1e-14 {
+                break;
+            }
+        }
+        self.t0 + (i as f64 - 1.0 + s) * self.dt
+    }
+
+    /// Standard error of a brightness temperature from the radiance's standard error, by the
+    /// delta method: σ_T = σ_L / (dL/dT).
+    pub fn temperature_stderr(&self, radiance: f64, radiance_stderr: f64) -> f64 {
+        let t = self.temperature(radiance);
+        radiance_stderr / band_radiance_dt(self.range_um, t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stefan_boltzmann_over_all_wavelengths() {
+        // ∫ B_λ dλ over (0.5, 1000) µm at 300 K is σT⁴/π to within the tails (< 1e-4).
+        let t = 300.0;
+        let total = band_radiance([0.5, 1000.0], t) * (1000.0 - 0.5);
+        let sigma = 5.670_374_419e-8;
+        let expected = sigma * t.powi(4) / std::f64::consts::PI;
+        assert!(
+            (total / expected - 1.0).abs() < 1e-3,
+            "{total} vs {expected}"
+        );
+    }
+
+    #[test]
+    fn table_inverts_to_a_micro_kelvin() {
+        let table = PlanckTable::new([7.5, 14.0]);
+        let mut t = 250.0;
+        while t <= 340.0 {
+            let back = table.temperature(band_radiance([7.5, 14.0], t));
+            assert!((back - t).abs() < 1e-6, "{t} -> {back}");
+            t += 0.37;
+        }
+    }
+
+    #[test]
+    fn band_centre_inverts_its_own_planck() {
+        let r = [10.0, 12.0];
+        let l = planck(11.0, 300.0);
+        assert!((band_centre_temperature(r, l) - 300.0).abs() < 1e-9);
+    }
+}

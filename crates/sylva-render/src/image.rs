@@ -1,0 +1,123 @@
+//! What a render returns: per-view, per-band radiance images with standard errors.
+
+use crate::View;
+
+/// One band of one view: per-pixel mean radiance and its standard error.
+///
+/// Radiance is per unit horizontal irradiance in reflective bands (BRF = π L) and band-mean
+/// spectral radiance (W m⁻² sr⁻¹ µm⁻¹) in thermal bands. No-data pixels are NaN.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct BandImage {
+    /// Mean radiance per pixel, row-major, row 0 north.
+    pub mean: Vec<f32>,
+    /// Standard error of that mean per pixel.
+    pub stderr: Vec<f32>,
+}
+
+impl BandImage {
+    /// Mean and standard error from per-pixel sums of `n` samples and of their squares; pixels
+    /// flagged in `nodata` become NaN.
+    pub fn from_sums(sum: &[f64], sum_sq: &[f64], n: u32, nodata: &[bool]) -> BandImage {
+        let nf = n as f64;
+        let mut mean = Vec::with_capacity(sum.len());
+        let mut stderr = Vec::with_capacity(sum.len());
+        for i in 0..sum.len() {
+            if nodata.get(i).copied().unwrap_or(false) {
+                mean.push(f32::NAN);
+                stderr.push(f32::NAN);
+                continue;
+            }
+            let m = sum[i] / nf;
+            let var = if n > 1 {
+                ((sum_sq[i] - nf * m * m) / (nf - 1.0)).max(0.0)
+            } else {
+                0.0
+            };
+            mean.push(m as f32);
+            stderr.push((var / nf).sqrt() as f32);
+        }
+        BandImage { mean, stderr }
+    }
+
+    /// The image mean over valid pixels and its standard error, sqrt(Σ σ_p²) / N, treating
+    /// pixels as independent estimates. Returns (NaN, NaN) when no pixel is valid.
+    pub fn image_mean(&self) -> (f64, f64) {
+        let mut s = 0.0f64;
+        let mut v = 0.0f64;
+        let mut k = 0usize;
+        for (m, e) in self.mean.iter().zip(&self.stderr) {
+            if m.is_finite() {
+                s += *m as f64;
+                v += (*e as f64) * (*e as f64);
+                k += 1;
+            }
+        }
+        if k == 0 {
+            return (f64::NAN, f64::NAN);
+        }
+        (s / k as f64, v.sqrt() / k as f64)
+    }
+}
+
+/// One rendered image of one sensor view, all bands.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ViewImage {
+    /// Sensor name.
+    pub sensor: String,
+    /// The view.
+    pub view: View,
+    /// Columns.
+    pub width: u32,
+    /// Rows.
+    pub height: u32,
+    /// Samples per pixel used.
+    pub spp: u32,
+    /// One image per band of the pass, in spec order.
+    pub bands: Vec<BandImage>,
+    /// Pixels whose primary rays saw the sky (NaN in the images).
+    pub nodata: u64,
+}
+
+/// A named stage's wall-clock time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Timing {
+    /// Stage name (`bvh_build`, `trace`, `blas_build`, ...).
+    pub stage: String,
+    /// Seconds.
+    pub seconds: f64,
+}
+
+/// The result of [`crate::Renderer::render`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Render {
+    /// `cpu` or `vulkan`.
+    pub backend: String,
+    /// Device description.
+    pub device: String,
+    /// Every view of every sensor, in spec order.
+    pub views: Vec<ViewImage>,
+    /// Stage timings.
+    pub timings: Vec<Timing>,
+    /// Rays traced (primary, continuation and shadow), where the backend counts them.
+    pub rays: u64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stderr_from_sums_matches_hand_computation() {
+        // Samples 1, 2, 3, 6: mean 3, sample variance 14/3, stderr sqrt(14/3/4).
+        let img = BandImage::from_sums(&[12.0], &[50.0], 4, &[false]);
+        assert_eq!(img.mean[0], 3.0);
+        assert!((img.stderr[0] as f64 - (14.0f64 / 12.0).sqrt()).abs() < 1e-6);
+        let (m, e) = BandImage {
+            mean: vec![1.0, 3.0, f32::NAN],
+            stderr: vec![0.3, 0.4, 1.0],
+        }
+        .image_mean();
+        assert_eq!(m, 2.0);
+        assert!((e - 0.25).abs() < 1e-7);
+    }
+}

@@ -1,0 +1,56 @@
+//! The contract both renderers implement: [`Renderer`], the [`RenderSpec`] it takes and the
+//! [`Render`] it returns.
+//!
+//! Key design decision: a spec is resolved once into a [`Pass`] (band arrays, sun and sky terms,
+//! per-material optics and emission, one [`PassView`] per image), so both backends receive the
+//! same numbers and own nothing but traversal and loops. Renderers return per-pixel mean
+//! *radiance* and its standard error; BRF and brightness temperature are derived from it by the
+//! caller (`sylva-exp`). This crate knows no backend and no file.
+#![warn(missing_docs)]
+
+mod error;
+mod image;
+mod pass;
+mod spec;
+
+pub use error::{Error, Result};
+pub use image::{BandImage, Render, Timing, ViewImage};
+pub use pass::{Pass, PassMaterial, PassView};
+pub use spec::{Band, BandKind, RenderSpec, Sensor, SensorKind, Sun, View};
+
+/// Receives progress of a long render; implementations must be cheap and thread-safe.
+pub trait Progress: Sync {
+    /// A new stage of `total` units (samples) begins.
+    fn start(&self, what: &str, total: u64);
+    /// `n` more units are done.
+    fn advance(&self, n: u64);
+    /// The stage is done.
+    fn finish(&self);
+}
+
+/// A [`Progress`] that reports nothing.
+pub struct NoProgress;
+
+impl Progress for NoProgress {
+    fn start(&self, _: &str, _: u64) {}
+    fn advance(&self, _: u64) {}
+    fn finish(&self) {}
+}
+
+/// A backend that renders a scene for a spec.
+pub trait Renderer {
+    /// Short backend name: `cpu` or `vulkan`.
+    fn backend(&self) -> &'static str;
+    /// Human-readable device (CPU model and thread count, or GPU name and driver).
+    fn device(&self) -> String;
+    /// Renders every view of every sensor of `spec`.
+    ///
+    /// # Errors
+    /// Invalid spec for the scene, or a backend failure.
+    fn render(
+        &mut self,
+        scene: &sylva_scene::Scene,
+        spec: &RenderSpec,
+        progress: &dyn Progress,
+    ) -> Result<Render>;
+}

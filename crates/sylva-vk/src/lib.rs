@@ -1,0 +1,1 @@
+//! The Vulkan ray-tracing renderer (in progress).

@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Installs what the test suite needs on Debian 12: Mesa's lavapipe with ray tracing (from
+# bookworm-backports), the Vulkan loader and tools, and glslang to check the committed SPIR-V.
+set -euo pipefail
+if ! grep -rqs bookworm-backports /etc/apt/sources.list /etc/apt/sources.list.d/; then
+  echo 'deb http://deb.debian.org/debian bookworm-backports main' > /etc/apt/sources.list.d/backports.list
+fi
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -q
+apt-get install -y -q -t bookworm-backports mesa-vulkan-drivers
+apt-get install -y -q libvulkan1 vulkan-tools glslang-tools spirv-tools
