@@ -175,3 +175,24 @@ mod tests {
         assert!(chi2 < 27.9, "chi2 {chi2} bins {bins:?}");
     }
 }
+
+/// Relative size of the origin offset that keeps a new ray off the surface it leaves.
+pub const OFFSET_SCALE: f32 = 2e-5;
+
+/// The origin of a ray leaving surface point `x` into the side of unit normal `n`: `x` moved
+/// along `n` by OFFSET_SCALE · (1 + max |coordinate|) metres (about 2 mm at 100 m from the
+/// origin, well above `f32` rounding there). Rays then start at t = 0.
+pub fn offset_origin(x: Vec3, n: Vec3) -> Vec3 {
+    let m = x.x.abs().max(x.y.abs()).max(x.z.abs());
+    x + n * (OFFSET_SCALE * (1.0 + m))
+}
+
+/// The facing normal: the unit geometric normal `n_geom` flipped toward the incoming ray, whose
+/// direction of travel is `d` (PHYSICS.md, "Surfaces").
+pub fn facing_normal(n_geom: Vec3, d: Vec3) -> Vec3 {
+    if n_geom.dot(d) > 0.0 {
+        -n_geom
+    } else {
+        n_geom
+    }
+}
