@@ -148,7 +148,7 @@ impl Scene {
     /// [`Error::Invalid`] describing the first problem found.
     pub fn validate(&self) -> Result<()> {
         let t = &self.tile;
-        if !(t.x[0] < t.x[1] && t.y[0] < t.y[1]) || !t.x.iter().chain(&t.y).all(|v| v.is_finite()) {
+        if !(t.x[0] < t.x[1] && t.y[0] < t.y[1] && t.x.iter().chain(&t.y).all(|v| v.is_finite())) {
             return Err(Error::Invalid(format!(
                 "tile extent {:?} × {:?} is empty or not finite",
                 t.x, t.y
@@ -200,38 +200,344 @@ impl Scene {
                 )));
             }
         }
+        if let Some(g) = self
+            .ground_mesh
+            .filter(|&g| g as usize >= self.meshes.len())
+        {
+            return Err(Error::Invalid(format!(
+                "ground mesh index {g} out of range ({} meshes)",
+                self.meshes.len()
+            )));
+        }
         Ok(())
     }
 
-    /// A content hash (BLAKE3, hex) of the geometry, materials and tile: two scenes with the same
-    /// hash render identically.
+    /// A content hash (BLAKE3, hex) of the geometry, materials, tile and ground: two scenes with
+    /// the same hash render identically. Every list and name is length-prefixed, so different
+    /// scenes cannot hash alike by shifting bytes between neighbouring items; mesh names, which
+    /// do not affect rendering, are left out.
     pub fn content_hash(&self) -> String {
         let mut h = blake3::Hasher::new();
+        let len = |h: &mut blake3::Hasher, n: usize| {
+            h.update(&(n as u64).to_le_bytes());
+        };
+        let text = |h: &mut blake3::Hasher, s: &str| {
+            h.update(&(s.len() as u64).to_le_bytes());
+            h.update(s.as_bytes());
+        };
         for v in self.tile.x.iter().chain(&self.tile.y) {
             h.update(&v.to_le_bytes());
         }
         h.update(&[self.tile.boundary as u8]);
+        match self.ground_mesh {
+            Some(g) => h.update(&[1]).update(&g.to_le_bytes()),
+            None => h.update(&[0]),
+        };
+        len(&mut h, self.materials.len());
         for m in &self.materials {
-            h.update(m.name.as_bytes());
+            text(&mut h, &m.name);
+            len(&mut h, m.optics.len());
             for (band, o) in &m.optics {
-                h.update(band.as_bytes());
+                text(&mut h, band);
                 h.update(&o.reflectance.to_le_bytes());
                 h.update(&o.transmittance.to_le_bytes());
             }
-            if let Some(t) = m.temperature {
-                h.update(&t.sunlit_k.to_le_bytes());
-                h.update(&t.shaded_k.to_le_bytes());
-            }
+            match m.temperature {
+                Some(t) => h
+                    .update(&[1])
+                    .update(&t.sunlit_k.to_le_bytes())
+                    .update(&t.shaded_k.to_le_bytes()),
+                None => h.update(&[0]),
+            };
         }
+        len(&mut h, self.meshes.len());
         for mesh in &self.meshes {
+            len(&mut h, mesh.positions.len());
             h.update(bytemuck::cast_slice(&mesh.positions));
+            len(&mut h, mesh.triangles.len());
             h.update(bytemuck::cast_slice(&mesh.triangles));
+            len(&mut h, mesh.materials.len());
             h.update(bytemuck::cast_slice(&mesh.materials));
         }
+        len(&mut h, self.instances.len());
         for inst in &self.instances {
             h.update(&inst.mesh.to_le_bytes());
             h.update(bytemuck::cast_slice(&inst.transform.to_cols_array()));
         }
         h.finalize().to_hex().to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Quat;
+    use std::collections::BTreeMap;
+    use sylva_optics::surface::Optics;
+
+    fn tile(boundary: Boundary) -> Tile {
+        Tile {
+            x: [0.0, 10.0],
+            y: [0.0, 10.0],
+            boundary,
+        }
+    }
+
+    fn material(name: &str, r: f32, t: f32) -> Material {
+        Material {
+            name: name.into(),
+            optics: BTreeMap::from([(
+                "nir".to_string(),
+                Optics {
+                    reflectance: r,
+                    transmittance: t,
+                },
+            )]),
+            temperature: None,
+        }
+    }
+
+    /// A cube of side 1 centred on the origin (12 triangles).
+    fn cube() -> Mesh {
+        let positions = (0..8)
+            .map(|i| {
+                Vec3::new(
+                    (i & 1) as f32 - 0.5,
+                    ((i >> 1) & 1) as f32 - 0.5,
+                    ((i >> 2) & 1) as f32 - 0.5,
+                )
+            })
+            .collect();
+        let quads = [
+            [0, 1, 3, 2],
+            [4, 6, 7, 5],
+            [0, 4, 5, 1],
+            [2, 3, 7, 6],
+            [0, 2, 6, 4],
+            [1, 5, 7, 3],
+        ];
+        let triangles = quads
+            .iter()
+            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+            .collect();
+        Mesh {
+            name: "cube".into(),
+            positions,
+            triangles,
+            materials: vec![0; 12],
+        }
+    }
+
+    /// A scene of cubes at the given centres (z = 1), over a flat ground.
+    fn cubes(boundary: Boundary, centres: &[(f32, f32)]) -> Scene {
+        let mut s = Scene::new(tile(boundary));
+        let m = s.add_material(material("m", 0.5, 0.0));
+        let c = s.add_mesh(cube());
+        s.add_flat_ground(0.0, m);
+        for &(x, y) in centres {
+            s.instances.push(Instance {
+                mesh: c,
+                transform: Affine3A::from_translation(Vec3::new(x, y, 1.0)),
+            });
+        }
+        s
+    }
+
+    /// The translations of the ghost copies, sorted, after checking that the scene's own
+    /// instances come first and that ghosts keep the linear part of their original.
+    fn ghost_translations(s: &Scene) -> Vec<Vec3> {
+        let t = s.traced_instances();
+        assert_eq!(
+            &t[..s.instances.len()],
+            &s.instances[..],
+            "own instances first"
+        );
+        let mut g: Vec<Vec3> = t[s.instances.len()..]
+            .iter()
+            .map(|i| {
+                assert!(s
+                    .instances
+                    .iter()
+                    .any(|o| o.mesh == i.mesh && o.transform.matrix3 == i.transform.matrix3));
+                Vec3::from(i.transform.translation)
+            })
+            .collect();
+        g.sort_by(|a, b| a.to_array().partial_cmp(&b.to_array()).unwrap());
+        g
+    }
+
+    fn assert_close(got: &[Vec3], expect: &[Vec3]) {
+        assert_eq!(got.len(), expect.len(), "{got:?} vs {expect:?}");
+        for (a, b) in got.iter().zip(expect) {
+            assert!(
+                (*a - *b).abs().max_element() < 1e-5,
+                "{got:?} vs {expect:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn interior_instances_and_the_ground_have_no_ghosts() {
+        // The ground covers the tile exactly and a cube touching the edge does not cross it.
+        let s = cubes(Boundary::Periodic, &[(5.0, 5.0), (9.5, 0.5), (0.5, 3.0)]);
+        assert!(ghost_translations(&s).is_empty());
+    }
+
+    #[test]
+    fn an_edge_crossing_instance_has_one_ghost() {
+        let s = cubes(Boundary::Periodic, &[(9.8, 5.0)]);
+        assert_close(&ghost_translations(&s), &[Vec3::new(-0.2, 5.0, 1.0)]);
+        let s = cubes(Boundary::Periodic, &[(4.0, 0.25)]);
+        assert_close(&ghost_translations(&s), &[Vec3::new(4.0, 10.25, 1.0)]);
+    }
+
+    #[test]
+    fn a_corner_crossing_instance_has_three_ghosts() {
+        let s = cubes(Boundary::Periodic, &[(0.2, 9.9)]);
+        let expect = [
+            Vec3::new(0.2, -0.1, 1.0),
+            Vec3::new(10.2, -0.1, 1.0),
+            Vec3::new(10.2, 9.9, 1.0),
+        ];
+        assert_close(&ghost_translations(&s), &expect);
+    }
+
+    #[test]
+    fn ghosts_follow_rotated_bounds_and_open_tiles_have_none() {
+        // A 1 × 1 cube at x = 9.35 stays inside the tile, but turned by 45° its half-diagonal
+        // (0.707) reaches past x = 10.
+        let mut s = cubes(Boundary::Periodic, &[(9.35, 5.0)]);
+        assert!(ghost_translations(&s).is_empty());
+        s.instances[1].transform = Affine3A::from_rotation_translation(
+            Quat::from_rotation_z(std::f32::consts::FRAC_PI_4),
+            Vec3::new(9.35, 5.0, 1.0),
+        );
+        assert_eq!(ghost_translations(&s).len(), 1);
+        let s = cubes(Boundary::Open, &[(0.2, 9.9), (9.8, 5.0)]);
+        assert!(ghost_translations(&s).is_empty());
+    }
+
+    #[test]
+    fn bounds_cover_every_instance() {
+        let s = cubes(Boundary::Periodic, &[(2.0, 3.0), (9.8, 5.0)]);
+        let b = s.bounds();
+        assert_eq!(b.min, Vec3::new(0.0, 0.0, 0.0));
+        assert_eq!(b.max, Vec3::new(10.3, 10.0, 1.5));
+        assert_eq!(s.instance_bounds(1).min, Vec3::new(1.5, 2.5, 0.5));
+        assert!(Scene::new(tile(Boundary::Open)).bounds().is_empty());
+    }
+
+    #[test]
+    fn ground_mean_height_weights_by_horizontal_area() {
+        let mut s = cubes(Boundary::Periodic, &[(5.0, 5.0)]);
+        assert_eq!(s.ground_mean_height(), Some(0.0));
+        // A sloped ground z = 0.1 x + 2 over the tile: mean 2.5.
+        let g = s.ground_mesh.unwrap() as usize;
+        for p in &mut s.meshes[g].positions {
+            p.z = 0.1 * p.x + 2.0;
+        }
+        assert!((s.ground_mean_height().unwrap() - 2.5).abs() < 1e-6);
+        // A second ground instance, a quarter of the area, 4 m higher: (100 · 2.5 + 25 · 6.5) / 125.
+        s.instances.push(Instance {
+            mesh: g as u32,
+            transform: Affine3A::from_scale_rotation_translation(
+                Vec3::new(0.5, 0.5, 1.0),
+                Quat::IDENTITY,
+                Vec3::new(0.0, 0.0, 4.0),
+            ),
+        });
+        // (The copy's heights are those of the mesh, 4 m up: scaling x, y leaves z alone.)
+        let expect = (100.0 * 2.5 + 25.0 * 6.5) / 125.0;
+        assert!((s.ground_mean_height().unwrap() - expect).abs() < 1e-6);
+        s.ground_mesh = None;
+        assert_eq!(s.ground_mean_height(), None);
+    }
+
+    #[test]
+    fn validate_names_each_problem() {
+        let good = cubes(Boundary::Periodic, &[(5.0, 5.0)]);
+        good.validate().unwrap();
+        let check = |f: &dyn Fn(&mut Scene), expect: &str| {
+            let mut s = good.clone();
+            f(&mut s);
+            match s.validate() {
+                Err(Error::Invalid(m)) => assert!(m.contains(expect), "{m:?} lacks {expect:?}"),
+                other => panic!("expected Invalid({expect}), got {other:?}"),
+            }
+        };
+        check(&|s| s.tile.x = [1.0, 1.0], "tile extent");
+        check(&|s| s.tile.y[1] = f64::NAN, "tile extent");
+        check(&|s| s.materials[0] = material("m", 0.7, 0.4), "exceeds 1");
+        check(
+            &|s| s.meshes[0].materials.pop().map(drop).unwrap(),
+            "12 triangles but 11",
+        );
+        check(
+            &|s| s.meshes[0].positions[3].y = f32::INFINITY,
+            "mesh 0 `cube`: non-finite",
+        );
+        check(
+            &|s| s.meshes[0].triangles[0][1] = 8,
+            "indexes past its 8 vertices",
+        );
+        check(
+            &|s| s.meshes[1].materials[0] = 1,
+            "mesh 1 `ground`: material index 1",
+        );
+        check(&|s| s.instances[1].mesh = 2, "instance 1: mesh index 2");
+        check(
+            &|s| s.instances[0].transform.translation.x = f32::NAN,
+            "instance 0: non-finite",
+        );
+        check(&|s| s.ground_mesh = Some(5), "ground mesh index 5");
+    }
+
+    #[test]
+    fn content_hash_sees_every_rendered_difference() {
+        let s = cubes(Boundary::Periodic, &[(5.0, 5.0)]);
+        let h = s.content_hash();
+        assert_eq!(h, s.clone().content_hash());
+        let differs = |f: &dyn Fn(&mut Scene)| {
+            let mut t = s.clone();
+            f(&mut t);
+            assert_ne!(t.content_hash(), h);
+        };
+        differs(&|t| t.meshes[0].positions[0].x = f32::from_bits(0.5f32.to_bits() + 1) - 1.0);
+        differs(&|t| t.instances[1].transform.translation.z += 1e-3);
+        differs(&|t| t.materials[0].optics.get_mut("nir").unwrap().reflectance = 0.51);
+        differs(&|t| {
+            t.materials[0].temperature = Some(crate::Temperature {
+                sunlit_k: 300.0,
+                shaded_k: 290.0,
+            })
+        });
+        differs(&|t| t.tile.boundary = Boundary::Open);
+        differs(&|t| t.ground_mesh = None);
+        differs(&|t| t.instances.swap(0, 1));
+        // Moving bytes between neighbouring names or meshes changes the hash too.
+        let mut a = s.clone();
+        a.materials[0].name = "ab".into();
+        a.materials[0].optics = BTreeMap::from([("c".into(), Optics::default())]);
+        let mut b = a.clone();
+        b.materials[0].name = "a".into();
+        b.materials[0].optics = BTreeMap::from([("bc".into(), Optics::default())]);
+        assert_ne!(a.content_hash(), b.content_hash());
+        let mut one = Scene::new(tile(Boundary::Open));
+        one.add_material(material("m", 0.5, 0.0));
+        let mut two = one.clone();
+        let mut m = cube();
+        one.add_mesh(m.clone());
+        m.positions.truncate(4);
+        m.triangles.truncate(0);
+        m.materials.truncate(0);
+        let mut rest = cube();
+        rest.positions.drain(..4);
+        two.add_mesh(m);
+        two.add_mesh(rest);
+        assert_ne!(one.content_hash(), two.content_hash());
+        // Mesh names do not affect rendering and are not hashed.
+        let mut named = s.clone();
+        named.meshes[0].name = "other".into();
+        assert_eq!(named.content_hash(), h);
     }
 }
