@@ -66,7 +66,7 @@ pub fn band_radiance_dt(range_um: [f64; 2], t_k: f64) -> f64 {
 /// The temperature whose band radiance is `radiance`, by bisection on the exact integral
 /// (slow; [`PlanckTable::temperature`] is the per-pixel path). NaN for non-positive radiance.
 pub fn band_temperature_exact(range_um: [f64; 2], radiance: f64) -> f64 {
-    if !(radiance > 0.0) {
+    if radiance.is_nan() || radiance <= 0.0 {
         return f64::NAN;
     }
     let (mut lo, mut hi) = (1.0f64, 20_000.0f64);
@@ -132,7 +132,7 @@ impl PlanckTable {
     /// Brightness temperature of `radiance` (K), to better than 1e-6 K inside the table; NaN for
     /// non-positive or NaN radiance.
     pub fn temperature(&self, radiance: f64) -> f64 {
-        if !(radiance > 0.0) {
+        if radiance.is_nan() || radiance <= 0.0 {
             return f64::NAN;
         }
         let last = self.l.len() - 1;
