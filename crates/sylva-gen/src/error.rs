@@ -23,6 +23,18 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// A grammar (L-system) text is malformed at a line and column.
+    #[error("{source_name}:{line}:{column}: {message}")]
+    Grammar {
+        /// The grammar's file name or label.
+        source_name: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column (characters).
+        column: usize,
+        /// What is wrong.
+        message: String,
+    },
     /// Parameters that cannot produce a scene (e.g. more trees than fit at the minimum distance).
     #[error("{0}")]
     Invalid(String),

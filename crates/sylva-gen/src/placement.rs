@@ -1,7 +1,17 @@
 //! Where objects go: explicit positions, seeded random with a minimum distance, CSV files.
 
+mod csv;
+mod random;
+mod rows;
+mod tree_list;
+
 use crate::Result;
 use std::path::Path;
+
+pub use csv::CSV_COLUMNS;
+pub use random::MAX_CONSECUTIVE_FAILURES;
+pub use rows::{Region, Rows};
+pub use tree_list::{from_dart_objects, from_less_instances};
 
 /// One placed object: its origin and optional per-object attributes.
 #[derive(Clone, Debug, PartialEq, Default)]
@@ -22,22 +32,59 @@ pub struct Placed {
     pub species: Option<String>,
 }
 
+impl Placed {
+    /// An object at (x, y) on the ground, unrotated, scale 1, no other attributes.
+    pub fn at(x: f64, y: f64) -> Self {
+        Placed {
+            xy: [x, y],
+            scale: 1.0,
+            ..Placed::default()
+        }
+    }
+}
+
 /// `count` positions uniform in `extent` ([[x0, x1], [y0, y1]]) at least `min_distance` apart
 /// (periodic distance when `periodic`), by seeded dart throwing.
 ///
+/// Points are drawn one after the other from `ChaCha8Rng::seed_from_u64(seed)`; a dart closer
+/// than `min_distance` to an earlier point is rejected. Rotation is 0 and scale 1.
+///
 /// # Errors
-/// [`crate::Error::Invalid`] when the positions cannot be found (too dense), naming the counts.
-pub fn random(extent: [[f64; 2]; 2], count: usize, min_distance: f64, periodic: bool, seed: u64) -> Result<Vec<Placed>> {
-    let _ = (extent, count, min_distance, periodic, seed);
-    Err(crate::Error::Invalid("random placement is not implemented yet".into()))
+/// [`crate::Error::Invalid`] when the positions cannot be found (too dense: more than the
+/// hexagonal packing allows, or [`MAX_CONSECUTIVE_FAILURES`] darts in a row rejected), naming
+/// the counts; also for an empty or non-finite extent or a negative distance.
+pub fn random(
+    extent: [[f64; 2]; 2],
+    count: usize,
+    min_distance: f64,
+    periodic: bool,
+    seed: u64,
+) -> Result<Vec<Placed>> {
+    random::random(extent, count, min_distance, periodic, seed)
 }
 
 /// Reads a CSV tree list with a header naming columns `x,y[,z][,rotation][,scale][,height]
-/// [,crown_diameter][,species]` (any order, extra columns ignored).
+/// [,crown_diameter][,species]` (any order, case-insensitive, extra columns ignored).
+///
+/// Blank lines and lines starting with `#` are skipped; an empty optional field means absent
+/// (rotation 0, scale 1). Rotation is in degrees; scale, height and crown diameter must be
+/// positive.
 ///
 /// # Errors
 /// Missing file, missing x or y column, or a malformed number (names file, line and column).
 pub fn from_csv(path: &Path) -> Result<Vec<Placed>> {
-    let _ = path;
-    Err(crate::Error::Invalid("CSV placement is not implemented yet".into()))
+    csv::from_csv(path)
 }
+
+/// Plants in crop rows over a region (see [`Rows`]), seeded jitter and rotation; rows run
+/// plant after plant, row after row.
+///
+/// # Errors
+/// Non-positive spacings, a non-finite azimuth, a negative jitter, an empty extent or a
+/// polygon with fewer than 3 vertices.
+pub fn rows(r: &Rows, seed: u64) -> Result<Vec<Placed>> {
+    rows::rows(r, seed)
+}
+
+#[cfg(test)]
+mod tests;

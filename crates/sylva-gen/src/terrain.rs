@@ -1,0 +1,223 @@
+//! Terrain from a DEM: ESRI ASCII grids, GeoTIFF and XYZ points, triangulated (Delaunay, spade)
+//! into a TIN that is both the ground mesh and the height field objects are snapped to.
+//!
+//! Fill policy: none. A nodata cell, a NaN height, or a query outside the points' convex hull is
+//! an error naming where, because silently invented ground changes the soil's share of the
+//! image. Periodic tiles: the renderer repeats the tile, so a terrain whose opposite edges
+//! differ in height leaves a step at the seam; [`Terrain::edge_mismatch`] measures it so the
+//! caller can warn (or refuse) with the number.
+
+mod asc;
+mod geotiff;
+mod xyz;
+
+use crate::placement::Placed;
+use crate::{Error, Result};
+use glam::Vec3;
+use spade::{DelaunayTriangulation, FloatTriangulation, HasPosition, Point2, Triangulation};
+use std::path::Path;
+use sylva_scene::Mesh;
+
+pub use asc::read_asc;
+pub use geotiff::read_geotiff;
+pub use xyz::read_xyz;
+
+#[derive(Clone, Copy, Debug)]
+struct GroundPoint {
+    x: f64,
+    y: f64,
+    z: f64,
+}
+
+impl HasPosition for GroundPoint {
+    type Scalar = f64;
+    fn position(&self) -> Point2<f64> {
+        Point2::new(self.x, self.y)
+    }
+}
+
+/// A triangulated irregular network (TIN) of ground points.
+pub struct Terrain {
+    name: String,
+    tin: DelaunayTriangulation<GroundPoint>,
+}
+
+impl std::fmt::Debug for Terrain {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "Terrain({}, {} points)",
+            self.name,
+            self.tin.num_vertices()
+        )
+    }
+}
+
+impl Terrain {
+    /// Triangulates `points` (x, y, z in m); `name` labels errors (a file name, say).
+    ///
+    /// # Errors
+    /// Fewer than 3 points, non-finite coordinates, all points on a line, or two points at the
+    /// same (x, y) with different heights.
+    pub fn from_points(points: &[[f64; 3]], name: &str) -> Result<Terrain> {
+        if let Some(p) = points.iter().find(|p| p.iter().any(|v| !v.is_finite())) {
+            return Err(Error::Invalid(format!(
+                "{name}: point {p:?} is not finite (a hole in the DEM?)"
+            )));
+        }
+        let mut sorted: Vec<[f64; 3]> = points.to_vec();
+        sorted.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+        sorted.dedup_by(|a, b| a[0] == b[0] && a[1] == b[1] && a[2] == b[2]);
+        if let Some(w) = sorted
+            .windows(2)
+            .find(|w| w[0][0] == w[1][0] && w[0][1] == w[1][1])
+        {
+            return Err(Error::Invalid(format!(
+                "{name}: two points at ({}, {}) have different heights {} and {}",
+                w[0][0], w[0][1], w[0][2], w[1][2]
+            )));
+        }
+        let verts: Vec<GroundPoint> = sorted
+            .iter()
+            .map(|p| GroundPoint {
+                x: p[0],
+                y: p[1],
+                z: p[2],
+            })
+            .collect();
+        let tin = DelaunayTriangulation::<GroundPoint>::bulk_load_stable(verts)
+            .map_err(|e| Error::Invalid(format!("{name}: cannot triangulate: {e:?}")))?;
+        if tin.num_inner_faces() == 0 {
+            return Err(Error::Invalid(format!(
+                "{name}: {} points give no triangle (fewer than 3, or all on a line)",
+                sorted.len()
+            )));
+        }
+        Ok(Terrain {
+            name: name.to_string(),
+            tin,
+        })
+    }
+
+    /// Reads a DEM by its extension: `.asc` (ESRI ASCII grid), `.tif`/`.tiff` (GeoTIFF),
+    /// `.xyz`/`.csv`/`.txt`/`.pts` (points), and triangulates it.
+    ///
+    /// # Errors
+    /// An unknown extension, the readers' errors, or [`Terrain::from_points`]'s.
+    pub fn from_file(path: &Path) -> Result<Terrain> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("")
+            .to_ascii_lowercase();
+        let points = match ext.as_str() {
+            "asc" => read_asc(path)?,
+            "tif" | "tiff" => read_geotiff(path)?,
+            "xyz" | "csv" | "txt" | "pts" => read_xyz(path)?,
+            _ => {
+                return Err(Error::Invalid(format!(
+                    "{}: unknown DEM format `.{ext}` (use .asc, .tif, .xyz, .csv or .txt)",
+                    path.display()
+                )))
+            }
+        };
+        Terrain::from_points(&points, &path.display().to_string())
+    }
+
+    /// Number of ground points.
+    pub fn num_points(&self) -> usize {
+        self.tin.num_vertices()
+    }
+
+    /// The ground height at (x, y): linear inside the TIN triangle holding the point, exact at
+    /// the data points.
+    ///
+    /// # Errors
+    /// A point outside the convex hull of the data.
+    pub fn height_at(&self, x: f64, y: f64) -> Result<f64> {
+        if !(x.is_finite() && y.is_finite()) {
+            return Err(Error::Invalid(format!(
+                "{}: height query at ({x}, {y})",
+                self.name
+            )));
+        }
+        self.tin
+            .barycentric()
+            .interpolate(|v| v.data().z, Point2::new(x, y))
+            .ok_or_else(|| {
+                Error::Invalid(format!(
+                    "{}: ({x}, {y}) is outside the terrain's data",
+                    self.name
+                ))
+            })
+    }
+
+    /// The TIN as a mesh (one vertex per point, triangles counter-clockwise seen from above so
+    /// normals point up), every triangle with `material`.
+    pub fn mesh(&self, material: u32) -> Mesh {
+        let positions = self
+            .tin
+            .vertices()
+            .map(|v| {
+                let d = v.data();
+                Vec3::new(d.x as f32, d.y as f32, d.z as f32)
+            })
+            .collect();
+        let triangles: Vec<[u32; 3]> = self
+            .tin
+            .inner_faces()
+            .map(|f| f.vertices().map(|v| v.fix().index() as u32))
+            .collect();
+        Mesh {
+            name: "terrain".into(),
+            materials: vec![material; triangles.len()],
+            positions,
+            triangles,
+        }
+    }
+
+    /// The largest height difference (m) between opposite edges of `extent`
+    /// ([[x0, x1], [y0, y1]]), sampled at `samples` + 1 points along each edge: what a periodic
+    /// tile would show as a step at its seams.
+    ///
+    /// # Errors
+    /// An edge point outside the terrain.
+    pub fn edge_mismatch(&self, extent: [[f64; 2]; 2], samples: usize) -> Result<f64> {
+        let [[x0, x1], [y0, y1]] = extent;
+        let n = samples.max(1);
+        let mut worst = 0.0f64;
+        for i in 0..=n {
+            let t = i as f64 / n as f64;
+            let y = y0 + t * (y1 - y0);
+            worst = worst.max((self.height_at(x0, y)? - self.height_at(x1, y)?).abs());
+            let x = x0 + t * (x1 - x0);
+            worst = worst.max((self.height_at(x, y0)? - self.height_at(x, y1)?).abs());
+        }
+        Ok(worst)
+    }
+}
+
+/// Snaps placed objects to the ground: each object without a z gets z = ground height +
+/// `offset_m`; objects with an explicit z keep it.
+///
+/// # Errors
+/// An object outside the terrain (the message gives its index and position).
+pub fn snap_to_ground(placed: &mut [Placed], terrain: &Terrain, offset_m: f64) -> Result<()> {
+    for (i, p) in placed.iter_mut().enumerate() {
+        if p.z.is_none() {
+            let h = terrain.height_at(p.xy[0], p.xy[1]).map_err(|e| {
+                Error::Invalid(format!(
+                    "object {} at ({}, {}): {e}",
+                    i + 1,
+                    p.xy[0],
+                    p.xy[1]
+                ))
+            })?;
+            p.z = Some(h + offset_m);
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests;

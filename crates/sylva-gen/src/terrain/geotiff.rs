@@ -1,0 +1,100 @@
+//! Single-band GeoTIFF DEMs: pixel scale (tag 33550), tie point (33922), raster type from the
+//! GeoKey directory (34735, key 1025) and GDAL's nodata (42113).
+
+use crate::{Error, Result};
+use std::path::Path;
+use tiff::decoder::{Decoder, DecodingResult};
+use tiff::tags::Tag;
+
+/// Reads a single-band GeoTIFF (integer or float samples) as points at the pixel centres.
+///
+/// Pixel (column c, row r) maps to x = X + (c + ½ − I)·sx, y = Y − (r + ½ − J)·sy with the tie
+/// point (I, J) → (X, Y) and pixel scale (sx, sy) for PixelIsArea (the default); without the
+/// ½ for PixelIsPoint. Rotated or sheared rasters (ModelTransformationTag) are not supported.
+///
+/// # Errors
+/// A missing file, an undecodable or multi-band image, missing georeferencing tags, or a
+/// nodata/NaN pixel (named by row and column; no fill).
+pub fn read_geotiff(path: &Path) -> Result<Vec<[f64; 3]>> {
+    let file = std::fs::File::open(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let bad = |m: String| Error::Invalid(format!("{}: {m}", path.display()));
+    let mut dec =
+        Decoder::new(std::io::BufReader::new(file)).map_err(|e| bad(format!("not a TIFF: {e}")))?;
+    let (w, h) = dec.dimensions().map_err(|e| bad(e.to_string()))?;
+    let color = dec.colortype().map_err(|e| bad(e.to_string()))?;
+    if !matches!(color, tiff::ColorType::Gray(_)) {
+        return Err(bad(format!(
+            "a DEM must have one band, this image is {color:?}"
+        )));
+    }
+    let scale = dec
+        .get_tag_f64_vec(Tag::ModelPixelScaleTag)
+        .map_err(|_| bad("no ModelPixelScaleTag (33550): the image is not georeferenced".into()))?;
+    let tie = dec
+        .get_tag_f64_vec(Tag::ModelTiepointTag)
+        .map_err(|_| bad("no ModelTiepointTag (33922): the image is not georeferenced".into()))?;
+    if scale.len() < 2 || tie.len() < 6 || !(scale[0] > 0.0 && scale[1] > 0.0) {
+        return Err(bad("malformed pixel scale or tie point".into()));
+    }
+    let pixel_is_point = dec
+        .get_tag_u16_vec(Tag::GeoKeyDirectoryTag)
+        .ok()
+        .and_then(|keys| keys.get(4..).map(|k| k.to_vec()))
+        .map(|keys| {
+            keys.chunks_exact(4)
+                .any(|e| e[0] == 1025 && e[1] == 0 && e[3] == 2)
+        })
+        .unwrap_or(false);
+    let nodata: Option<f64> = dec
+        .get_tag(Tag::GdalNodata)
+        .ok()
+        .and_then(|v| v.into_string().ok())
+        .and_then(|s| s.trim_matches(char::from(0)).trim().parse().ok());
+    let data: Vec<f64> = match dec
+        .read_image()
+        .map_err(|e| bad(format!("cannot decode: {e}")))?
+    {
+        DecodingResult::U8(v) => v.into_iter().map(f64::from).collect(),
+        DecodingResult::U16(v) => v.into_iter().map(f64::from).collect(),
+        DecodingResult::U32(v) => v.into_iter().map(f64::from).collect(),
+        DecodingResult::U64(v) => v.into_iter().map(|x| x as f64).collect(),
+        DecodingResult::I8(v) => v.into_iter().map(f64::from).collect(),
+        DecodingResult::I16(v) => v.into_iter().map(f64::from).collect(),
+        DecodingResult::I32(v) => v.into_iter().map(f64::from).collect(),
+        DecodingResult::I64(v) => v.into_iter().map(|x| x as f64).collect(),
+        DecodingResult::F32(v) => v.into_iter().map(f64::from).collect(),
+        DecodingResult::F64(v) => v,
+        other => {
+            return Err(bad(format!(
+                "unsupported sample type {:?}",
+                std::mem::discriminant(&other)
+            )))
+        }
+    };
+    let (w, h) = (w as usize, h as usize);
+    if data.len() != w * h {
+        return Err(bad(format!("{} samples for a {w} × {h} image", data.len())));
+    }
+    let half = if pixel_is_point { 0.0 } else { 0.5 };
+    let (sx, sy) = (scale[0], scale[1]);
+    let mut points = Vec::with_capacity(w * h);
+    for r in 0..h {
+        for c in 0..w {
+            let z = data[r * w + c];
+            if z.is_nan() || nodata == Some(z) {
+                return Err(bad(format!(
+                    "nodata at row {} column {}: the DEM has a hole; fill it before use",
+                    r + 1,
+                    c + 1
+                )));
+            }
+            let x = tie[3] + (c as f64 + half - tie[0]) * sx;
+            let y = tie[4] - (r as f64 + half - tie[1]) * sy;
+            points.push([x, y, z]);
+        }
+    }
+    Ok(points)
+}

@@ -1,0 +1,255 @@
+//! Terrain tests: the three readers agree, interpolation is exact at the data and linear
+//! inside triangles, snapping, edge mismatch and bad input.
+
+use super::*;
+use rand::{Rng, SeedableRng};
+
+const NC: usize = 5;
+const NR: usize = 4;
+const CELL: f64 = 2.0;
+const XLL: f64 = 100.0;
+const YLL: f64 = 200.0;
+
+/// Height of cell (row r from the north, column c), exactly representable in f32.
+fn z(r: usize, c: usize) -> f64 {
+    (3 * c + 2 * r + (c * r) % 3) as f64 * 0.5
+}
+
+fn centre(r: usize, c: usize) -> [f64; 2] {
+    [
+        XLL + (c as f64 + 0.5) * CELL,
+        YLL + ((NR - 1 - r) as f64 + 0.5) * CELL,
+    ]
+}
+
+fn write_files(dir: &Path) -> [std::path::PathBuf; 3] {
+    let mut asc = format!("ncols {NC}\nnrows {NR}\nxllcorner {XLL}\nyllcorner {YLL}\ncellsize {CELL}\nNODATA_value -9999\n");
+    let mut xyz = String::from("x,y,z\n");
+    for r in 0..NR {
+        for c in 0..NC {
+            asc.push_str(&format!("{} ", z(r, c)));
+            let [x, y] = centre(r, c);
+            xyz.push_str(&format!("{x},{y},{}\n", z(r, c)));
+        }
+        asc.push('\n');
+    }
+    let pa = dir.join("dem.asc");
+    std::fs::write(&pa, asc).unwrap();
+    let px = dir.join("dem.xyz");
+    std::fs::write(&px, xyz).unwrap();
+    let pt = dir.join("dem.tif");
+    write_tif(
+        &pt,
+        &(0..NR * NC)
+            .map(|k| z(k / NC, k % NC) as f32)
+            .collect::<Vec<_>>(),
+        None,
+    );
+    [pa, pt, px]
+}
+
+fn write_tif(path: &Path, data: &[f32], nodata: Option<&str>) {
+    use tiff::encoder::{colortype::Gray32Float, TiffEncoder};
+    let f = std::fs::File::create(path).unwrap();
+    let mut enc = TiffEncoder::new(f).unwrap();
+    let mut img = enc.new_image::<Gray32Float>(NC as u32, NR as u32).unwrap();
+    img.encoder()
+        .write_tag(Tag::ModelPixelScaleTag, &[CELL, CELL, 0.0][..])
+        .unwrap();
+    let top = YLL + NR as f64 * CELL;
+    img.encoder()
+        .write_tag(Tag::ModelTiepointTag, &[0.0, 0.0, 0.0, XLL, top, 0.0][..])
+        .unwrap();
+    // GeoKey directory: version 1.1.0, one key: GTRasterTypeGeoKey = PixelIsArea.
+    img.encoder()
+        .write_tag(Tag::GeoKeyDirectoryTag, &[1u16, 1, 0, 1, 1025, 0, 1, 1][..])
+        .unwrap();
+    if let Some(n) = nodata {
+        img.encoder().write_tag(Tag::GdalNodata, n).unwrap();
+    }
+    img.write_data(data).unwrap();
+}
+
+use tiff::tags::Tag;
+
+#[test]
+fn asc_tif_and_xyz_give_the_same_surface() {
+    let dir = tempfile::tempdir().unwrap();
+    let t: Vec<Terrain> = write_files(dir.path())
+        .iter()
+        .map(|p| Terrain::from_file(p).unwrap())
+        .collect();
+    for r in 0..NR {
+        for c in 0..NC {
+            let [x, y] = centre(r, c);
+            for terrain in &t {
+                assert_eq!(
+                    terrain.height_at(x, y).unwrap(),
+                    z(r, c),
+                    "{terrain:?} at ({x}, {y})"
+                );
+            }
+        }
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    for _ in 0..200 {
+        let x = rng.random_range(XLL + 1.0..XLL + 9.0);
+        let y = rng.random_range(YLL + 1.0..YLL + 7.0);
+        let h: Vec<f64> = t.iter().map(|t| t.height_at(x, y).unwrap()).collect();
+        assert!(h[0] == h[1] && h[1] == h[2], "{h:?}");
+    }
+    assert_eq!(t[0].mesh(2).triangles.len(), 2 * (NC - 1) * (NR - 1));
+    assert!(t[0].mesh(2).materials.iter().all(|&m| m == 2));
+}
+
+#[test]
+fn interpolation_is_linear_inside_triangles() {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    // Coordinates and heights on a 1/64 grid, exact in f32, so the mesh holds the data exactly.
+    let q = |v: f64| (v * 64.0).round() / 64.0;
+    let pts: Vec<[f64; 3]> = (0..300)
+        .map(|_| {
+            [
+                q(rng.random_range(0.0..50.0)),
+                q(rng.random_range(0.0..50.0)),
+                q(rng.random_range(0.0..10.0)),
+            ]
+        })
+        .collect();
+    let t = Terrain::from_points(&pts, "scatter").unwrap();
+    for p in &pts {
+        assert_eq!(t.height_at(p[0], p[1]).unwrap(), p[2]);
+    }
+    let mesh = t.mesh(0);
+    for k in 0..mesh.triangles.len() {
+        let v = mesh.triangle(k).map(|p| p.as_dvec3());
+        // Normals up: counter-clockwise seen from above.
+        assert!((v[1] - v[0]).cross(v[2] - v[0]).z > 0.0);
+        let (a, b) = (rng.random::<f64>(), rng.random::<f64>());
+        let (a, b) = if a + b > 1.0 {
+            (1.0 - a, 1.0 - b)
+        } else {
+            (a, b)
+        };
+        let p = v[0] + a * (v[1] - v[0]) + b * (v[2] - v[0]);
+        let h = t.height_at(p.x, p.y).unwrap();
+        assert!((h - p.z).abs() < 1e-9, "triangle {k}: {h} vs {}", p.z);
+    }
+}
+
+#[test]
+fn objects_snap_to_a_slope() {
+    let plane = |x: f64, y: f64| 5.0 + 0.1 * x + 0.2 * y;
+    let pts: Vec<[f64; 3]> = (0..11)
+        .flat_map(|i| {
+            (0..11).map(move |j| {
+                [
+                    i as f64 * 10.0,
+                    j as f64 * 10.0,
+                    plane(i as f64 * 10.0, j as f64 * 10.0),
+                ]
+            })
+        })
+        .collect();
+    let t = Terrain::from_points(&pts, "slope").unwrap();
+    let mut trees = vec![
+        Placed::at(12.3, 45.6),
+        Placed::at(99.0, 1.0),
+        Placed {
+            z: Some(3.0),
+            ..Placed::at(50.0, 50.0)
+        },
+    ];
+    snap_to_ground(&mut trees, &t, 0.25).unwrap();
+    assert!((trees[0].z.unwrap() - plane(12.3, 45.6) - 0.25).abs() < 1e-9);
+    assert!((trees[1].z.unwrap() - plane(99.0, 1.0) - 0.25).abs() < 1e-9);
+    assert_eq!(trees[2].z, Some(3.0));
+    let mut out = vec![Placed::at(120.0, 5.0)];
+    let e = snap_to_ground(&mut out, &t, 0.0).unwrap_err().to_string();
+    assert!(e.contains("object 1") && e.contains("outside"), "{e}");
+    // The slope rises 0.1 × 100 across x and 0.2 × 100 across y.
+    assert!((t.edge_mismatch([[0.0, 100.0], [0.0, 100.0]], 10).unwrap() - 20.0).abs() < 1e-9);
+    // A surface periodic over the tile has no seam.
+    let wave = |x: f64, y: f64| {
+        (2.0 * std::f64::consts::PI * x / 100.0).sin() + (y / 50.0 * std::f64::consts::PI).cos()
+    };
+    let pts: Vec<[f64; 3]> = (0..11)
+        .flat_map(|i| {
+            (0..11).map(move |j| {
+                [
+                    i as f64 * 10.0,
+                    j as f64 * 10.0,
+                    wave(i as f64 * 10.0, j as f64 * 10.0),
+                ]
+            })
+        })
+        .collect();
+    let w = Terrain::from_points(&pts, "wave").unwrap();
+    assert!(w.edge_mismatch([[0.0, 100.0], [0.0, 100.0]], 37).unwrap() < 1e-9);
+}
+
+#[test]
+fn holes_and_bad_input_are_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("hole.asc");
+    std::fs::write(&p, "ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\nnodata_value -9999\n1 2\n3 -9999\n").unwrap();
+    let e = Terrain::from_file(&p).unwrap_err().to_string();
+    assert!(
+        e.contains("hole.asc:8") && e.contains("row 2 column 2") && e.contains("hole"),
+        "{e}"
+    );
+    std::fs::write(&p, "ncols 2\nnrows 2\nxllcorner 0\ncellsize 1\n1 2\n3 4\n").unwrap();
+    assert!(Terrain::from_file(&p)
+        .unwrap_err()
+        .to_string()
+        .contains("yllcorner"));
+    std::fs::write(
+        &p,
+        "ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2\n3\n",
+    )
+    .unwrap();
+    assert!(Terrain::from_file(&p)
+        .unwrap_err()
+        .to_string()
+        .contains("3 values"));
+    let t = dir.path().join("hole.tif");
+    let mut data: Vec<f32> = (0..NR * NC).map(|k| k as f32).collect();
+    data[7] = -32768.0;
+    write_tif(&t, &data, Some("-32768"));
+    let e = Terrain::from_file(&t).unwrap_err().to_string();
+    assert!(e.contains("row 2 column 3"), "{e}");
+    let x = dir.path().join("bad.xyz");
+    std::fs::write(&x, "0 0 1\n1 0 1\n0 1 oops\n").unwrap();
+    let e = Terrain::from_file(&x).unwrap_err().to_string();
+    assert!(e.contains("bad.xyz:3"), "{e}");
+    std::fs::write(&x, "0 0 1\n1 1 1\n2 2 1\n").unwrap();
+    assert!(Terrain::from_file(&x)
+        .unwrap_err()
+        .to_string()
+        .contains("on a line"));
+    std::fs::write(&x, "0 0 1\n1 0 1\n0 1 1\n0 0 2\n").unwrap();
+    assert!(Terrain::from_file(&x)
+        .unwrap_err()
+        .to_string()
+        .contains("different heights"));
+    std::fs::write(&x, "0 0 1\n1 0 1\n0 1 nan\n").unwrap();
+    assert!(Terrain::from_file(&x)
+        .unwrap_err()
+        .to_string()
+        .contains("not finite"));
+    assert!(Terrain::from_file(&dir.path().join("dem.las"))
+        .unwrap_err()
+        .to_string()
+        .contains("unknown DEM format"));
+    assert!(Terrain::from_file(&dir.path().join("none.asc"))
+        .unwrap_err()
+        .to_string()
+        .contains("none.asc"));
+    let flat =
+        Terrain::from_points(&[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], "tri").unwrap();
+    assert!(flat
+        .height_at(1.0, 1.0)
+        .unwrap_err()
+        .to_string()
+        .contains("outside"));
+}
