@@ -10,6 +10,7 @@
 pub mod boundary;
 pub mod estimator;
 pub mod frame;
+pub mod gpu;
 pub mod illumination;
 pub mod rng;
 pub mod sensor;
