@@ -1,1 +1,29 @@
-//! Experiments (in progress).
+//! Sylva experiments: the YAML experiment file (schema, validation with file/line/column/key
+//! path for every problem), the scene it describes, the render spec, and the output files.
+//!
+//! Key design decision: parsing is two-layered. serde_yaml_ng deserialises the file into the
+//! typed [`schema`] structs (unknown keys are errors with the closest known key suggested; syntax
+//! and type errors carry their line and column), and a yaml-rust2 event pass builds a key-path →
+//! position index ([`span::SpanIndex`]) so that the semantic checks done afterwards (ρ + τ > 1,
+//! unknown materials, zero spp, NaN, missing files, ...) report every problem at once, each with
+//! its file, line, column and key path. The validated [`Experiment`] then builds the scene with
+//! `sylva-gen` and the [`sylva_render::RenderSpec`]; the renderer itself is passed in by the
+//! caller ([`run::run`]), so this crate chooses no backend and knows neither clap nor anyhow.
+//! Every output file is written atomically ([`atomic::write_atomic`]).
+#![warn(missing_docs)]
+
+pub mod atomic;
+mod error;
+pub mod experiment;
+pub mod output;
+pub mod quicklook;
+pub mod run;
+pub mod schema;
+pub mod span;
+pub mod suggest;
+
+pub use atomic::write_atomic;
+pub use error::{Diagnostic, Diagnostics, Error, Result};
+pub use experiment::{from_str, load, Experiment, Geometry, Object, Placement};
+pub use output::{write_outputs, OutputReport, Quantity, RunInfo, SummaryRow};
+pub use run::{render_scene, run, RunOptions, RunReport};

@@ -1,0 +1,667 @@
+//! Output files of a render (EXPERIMENTS.md, "Outputs"): `SENSOR.exr`, `summary.csv`,
+//! `run.json` and `SENSOR.png`, all written atomically ([`crate::atomic`]).
+//!
+//! Order: images first, then `summary.csv`, then `run.json` last, so a folder with `run.json` is
+//! a complete run. Every file but `run.json` (which holds timings) is a pure function of the
+//! experiment and the render, byte for byte.
+
+use crate::atomic::{remove_stale_temporaries, write_atomic};
+use crate::error::{Error, Result};
+use crate::experiment::Experiment;
+use crate::quicklook;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use sylva_optics::thermal::{band_centre_temperature, planck_dt, PlanckTable};
+use sylva_render::{BandKind, Render, Timing, ViewImage};
+
+/// What the caller adds to `run.json`: its own stage timings, notes and options.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RunInfo {
+    /// Stages the caller timed (loading, reading a scene file, ...), written before the render's.
+    pub timings: Vec<Timing>,
+    /// Free-form notes, e.g. `vulkan unavailable (no ray-tracing device): rendered on cpu`.
+    pub notes: Vec<String>,
+    /// The `--spp` override, if any.
+    pub spp_override: Option<u32>,
+    /// The scene file rendered, when the scene was read rather than generated.
+    pub scene_file: Option<PathBuf>,
+    /// The backend the user asked for (`auto`, `vulkan`, `cpu`), if the caller knows it.
+    pub backend_requested: Option<String>,
+}
+
+/// The quantity of a `summary.csv` row.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quantity {
+    /// Bidirectional reflectance factor of a reflective band: π · image-mean radiance.
+    Brf,
+    /// Brightness temperature of a thermal band (K): the inverse band-mean Planck function of
+    /// the image-mean radiance.
+    Bt,
+    /// The band-centre brightness temperature (K), with `thermal: {band_centre: true}`.
+    BtBandCentre,
+    /// Directional anisotropy of a thermal band in a principal-plane sweep (K): the view's BT
+    /// minus the mean BT over the sweep's views.
+    Da,
+}
+
+impl Quantity {
+    /// The name written in `summary.csv`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Quantity::Brf => "brf",
+            Quantity::Bt => "bt",
+            Quantity::BtBandCentre => "bt_band_centre",
+            Quantity::Da => "da",
+        }
+    }
+}
+
+/// One row of `summary.csv`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SummaryRow {
+    /// Sensor name.
+    pub sensor: String,
+    /// View label (`vz+30`; empty for single-view sensors).
+    pub label: String,
+    /// Signed principal-plane zenith, for sweeps.
+    pub signed_zenith: Option<f64>,
+    /// View zenith 0–90 (degrees).
+    pub view_zenith: f64,
+    /// View azimuth (degrees clockwise from north).
+    pub view_azimuth: f64,
+    /// Band name.
+    pub band: String,
+    /// What `value` is.
+    pub quantity: Quantity,
+    /// The value (BRF, or K).
+    pub value: f64,
+    /// Its standard error.
+    pub stderr: f64,
+}
+
+/// What [`write_outputs`] wrote.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutputReport {
+    /// The output folder.
+    pub out_dir: PathBuf,
+    /// Every file written, in writing order (`run.json` last).
+    pub files: Vec<PathBuf>,
+    /// The rows of `summary.csv`.
+    pub summary: Vec<SummaryRow>,
+    /// No-data pixels over all views.
+    pub nodata: u64,
+    /// Temporary files of an interrupted earlier run that were removed.
+    pub removed_temporaries: usize,
+}
+
+/// The file stem of a view: `SENSOR` or `SENSOR_vz+30`.
+pub fn view_stem(sensor: &str, label: &str) -> String {
+    if label.is_empty() {
+        sensor.to_string()
+    } else {
+        format!("{sensor}_{label}")
+    }
+}
+
+/// A number for `summary.csv`: up to 8 decimals, trailing zeros removed, `NaN` when not finite.
+pub fn csv_number(x: f64) -> String {
+    if !x.is_finite() {
+        return "NaN".into();
+    }
+    let mut s = format!("{x:.8}");
+    if s.contains('.') {
+        while s.ends_with('0') {
+            s.pop();
+        }
+        if s.ends_with('.') {
+            s.pop();
+        }
+    }
+    if s == "-0" {
+        s = "0".into();
+    }
+    s
+}
+
+/// Per-pixel products of one band of one view.
+struct BandProducts {
+    /// (channel name, values) in writing order.
+    channels: Vec<(String, Vec<f32>)>,
+    /// BT per pixel for thermal bands (for the quick look).
+    bt: Option<Vec<f32>>,
+    /// BRF per pixel for reflective bands.
+    brf: Option<Vec<f32>>,
+}
+
+fn band_products(
+    name: &str,
+    img: &sylva_render::BandImage,
+    table: Option<&PlanckTable>,
+    band_centre: bool,
+) -> BandProducts {
+    match table {
+        None => {
+            let pi = std::f32::consts::PI;
+            let brf: Vec<f32> = img.mean.iter().map(|m| pi * m).collect();
+            let se: Vec<f32> = img.stderr.iter().map(|e| pi * e).collect();
+            BandProducts {
+                channels: vec![
+                    (name.to_string(), brf.clone()),
+                    (format!("{name}.stderr"), se),
+                ],
+                bt: None,
+                brf: Some(brf),
+            }
+        }
+        Some(t) => {
+            let mut bt = Vec::with_capacity(img.mean.len());
+            let mut bt_se = Vec::with_capacity(img.mean.len());
+            for (&m, &e) in img.mean.iter().zip(&img.stderr) {
+                let (m, e) = (m as f64, e as f64);
+                bt.push(t.temperature(m) as f32);
+                bt_se.push(if m > 0.0 {
+                    t.temperature_stderr(m, e) as f32
+                } else {
+                    f32::NAN
+                });
+            }
+            let mut channels = vec![
+                (format!("{name}.bt"), bt.clone()),
+                (format!("{name}.stderr"), bt_se),
+                (format!("{name}.radiance"), img.mean.clone()),
+                (format!("{name}.radiance.stderr"), img.stderr.clone()),
+            ];
+            if band_centre {
+                let r = t.range_um();
+                channels.push((
+                    format!("{name}.bt_band_centre"),
+                    img.mean
+                        .iter()
+                        .map(|&m| {
+                            if m > 0.0 {
+                                band_centre_temperature(r, m as f64) as f32
+                            } else {
+                                f32::NAN
+                            }
+                        })
+                        .collect(),
+                ));
+            }
+            BandProducts {
+                channels,
+                bt: Some(bt),
+                brf: None,
+            }
+        }
+    }
+}
+
+/// Encodes one view's channels as an EXR file in memory: one f32 channel per entry, ZIP
+/// compressed, written single-threaded so the bytes do not depend on the machine.
+pub fn encode_exr(
+    width: u32,
+    height: u32,
+    channels: &[(String, Vec<f32>)],
+) -> std::result::Result<Vec<u8>, String> {
+    use exr::prelude::*;
+    let size = (width as usize, height as usize);
+    let list: SmallVec<[AnyChannel<FlatSamples>; 4]> = channels
+        .iter()
+        .map(|(n, v)| AnyChannel::new(n.as_str(), FlatSamples::F32(v.clone())))
+        .collect();
+    let layer = Layer::new(
+        size,
+        LayerAttributes::default(),
+        Encoding::SMALL_LOSSLESS,
+        AnyChannels::sort(list),
+    );
+    let image = Image::from_layer(layer);
+    let mut buf = std::io::Cursor::new(Vec::new());
+    image
+        .write()
+        .non_parallel()
+        .to_buffered(&mut buf)
+        .map_err(|e| e.to_string())?;
+    Ok(buf.into_inner())
+}
+
+#[derive(Serialize)]
+struct RunJson<'a> {
+    sylva_version: &'a str,
+    experiment: ExpJson<'a>,
+    scene_hash: &'a str,
+    scene_file: Option<String>,
+    backend: &'a str,
+    backend_requested: Option<&'a str>,
+    device: &'a str,
+    seed: u64,
+    spp_override: Option<u32>,
+    min_depth: u32,
+    max_depth: u32,
+    sensors: Vec<SensorJson>,
+    nodata_pixels: u64,
+    rays: u64,
+    timings: Vec<TimingJson>,
+    quicklooks: Vec<QuicklookJson>,
+    notes: &'a [String],
+}
+
+#[derive(Serialize)]
+struct ExpJson<'a> {
+    name: &'a str,
+    file: String,
+    hash: &'a str,
+}
+
+#[derive(Serialize)]
+struct SensorJson {
+    name: String,
+    spp: u32,
+    width: u32,
+    height: u32,
+    views: Vec<ViewJson>,
+}
+
+#[derive(Serialize)]
+struct ViewJson {
+    label: String,
+    signed_zenith: Option<f64>,
+    zenith: f64,
+    azimuth: f64,
+    nodata_pixels: u64,
+    exr: String,
+}
+
+#[derive(Serialize)]
+struct TimingJson {
+    stage: String,
+    seconds: f64,
+}
+
+#[derive(Serialize)]
+struct QuicklookJson {
+    file: String,
+    kind: &'static str,
+    bands: Vec<String>,
+    /// Reflective: BRF shown as white; thermal: the colour scale's range (K).
+    brf_white: Option<f64>,
+    gamma: Option<f64>,
+    range_k: Option<[f64; 2]>,
+    colour_map: Option<&'static str>,
+}
+
+fn file_name(p: &Path) -> String {
+    p.file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+/// Writes every output of `render` for `exp` into `out_dir` (created if needed): per view
+/// `STEM.exr` and `STEM.png` (plus `STEM.BAND.png` per thermal band), `summary.csv`, and
+/// `run.json` last. `scene_hash` is [`sylva_scene::Scene::content_hash`] of the rendered scene.
+///
+/// # Errors
+/// [`Error::Output`] when `render` does not match the experiment's sensors and bands or an image
+/// cannot be encoded; [`Error::Io`] when a file cannot be written.
+pub fn write_outputs(
+    exp: &Experiment,
+    scene_hash: &str,
+    render: &Render,
+    out_dir: &Path,
+    extra: &RunInfo,
+) -> Result<OutputReport> {
+    let started = std::time::Instant::now();
+    let mismatch = |message: String| Error::Output {
+        path: out_dir.to_path_buf(),
+        message,
+    };
+    // The render must be the experiment's, view for view and band for band.
+    let expected: Vec<(&str, &str)> = exp
+        .sensors
+        .iter()
+        .flat_map(|s| {
+            s.views
+                .iter()
+                .map(move |v| (s.name.as_str(), v.label.as_str()))
+        })
+        .collect();
+    if render.views.len() != expected.len() {
+        return Err(mismatch(format!(
+            "the render has {} views but the experiment {}",
+            render.views.len(),
+            expected.len()
+        )));
+    }
+    for (v, (s, l)) in render.views.iter().zip(&expected) {
+        if v.sensor != *s || v.view.label != *l {
+            return Err(mismatch(format!(
+                "render view `{}` {} does not match the experiment's `{s}` {l}",
+                v.sensor, v.view.label
+            )));
+        }
+        if v.bands.len() != exp.bands.len() {
+            return Err(mismatch(format!(
+                "view `{}` has {} bands, the experiment {}",
+                v.sensor,
+                v.bands.len(),
+                exp.bands.len()
+            )));
+        }
+        let n = v.width as usize * v.height as usize;
+        if v.bands
+            .iter()
+            .any(|b| b.mean.len() != n || b.stderr.len() != n)
+        {
+            return Err(mismatch(format!(
+                "view `{}` {}: band images are not {} × {} pixels",
+                v.sensor, v.view.label, v.width, v.height
+            )));
+        }
+    }
+
+    std::fs::create_dir_all(out_dir).map_err(|source| Error::Io {
+        path: out_dir.to_path_buf(),
+        source,
+    })?;
+    let removed_temporaries = remove_stale_temporaries(out_dir)?;
+
+    let tables: Vec<Option<PlanckTable>> = exp
+        .bands
+        .iter()
+        .map(|b| match (&b.kind, b.range_um) {
+            (BandKind::Thermal { .. }, Some(r)) => Some(PlanckTable::new(r)),
+            _ => None,
+        })
+        .collect();
+    let names: Vec<&str> = exp.bands.iter().map(|b| b.name.as_str()).collect();
+    let reflective: Vec<bool> = tables.iter().map(Option::is_none).collect();
+    let rgb = quicklook::reflective_channels(&names, &reflective);
+
+    let mut files = Vec::new();
+    let mut summary = Vec::new();
+    let mut quicklooks = Vec::new();
+    let mut sensors_json = Vec::new();
+    let mut nodata_total = 0u64;
+    let mut vi = 0usize;
+    for sensor in &exp.sensors {
+        let views: &[ViewImage] = &render.views[vi..vi + sensor.views.len()];
+        vi += sensor.views.len();
+        // Per-pixel products of every view, then one thermal range per band over the sensor.
+        let products: Vec<Vec<BandProducts>> = views
+            .iter()
+            .map(|v| {
+                v.bands
+                    .iter()
+                    .enumerate()
+                    .map(|(b, img)| {
+                        band_products(names[b], img, tables[b].as_ref(), exp.band_centre[b])
+                    })
+                    .collect()
+            })
+            .collect();
+        let ranges: Vec<Option<(f64, f64)>> = (0..names.len())
+            .map(|b| {
+                tables[b].as_ref()?;
+                quicklook::thermal_range(
+                    products
+                        .iter()
+                        .flat_map(|p| p[b].bt.as_deref().unwrap_or(&[]).iter()),
+                )
+            })
+            .collect();
+        let mut views_json = Vec::new();
+        let first_row = summary.len();
+        for (v, prods) in views.iter().zip(&products) {
+            let stem = view_stem(&sensor.name, &v.view.label);
+            let channels: Vec<(String, Vec<f32>)> = prods
+                .iter()
+                .flat_map(|p| p.channels.iter().cloned())
+                .collect();
+            let exr_path = out_dir.join(format!("{stem}.exr"));
+            let bytes =
+                encode_exr(v.width, v.height, &channels).map_err(|message| Error::Output {
+                    path: exr_path.clone(),
+                    message,
+                })?;
+            write_atomic(&exr_path, &bytes)?;
+            files.push(exr_path.clone());
+
+            // Quick looks.
+            let png_err = |path: &Path| {
+                let path = path.to_path_buf();
+                move |message| Error::Output { path, message }
+            };
+            let mut thermal_pngs = Vec::new();
+            for (b, p) in prods.iter().enumerate() {
+                if let (Some(bt), Some(range)) = (&p.bt, ranges[b]) {
+                    let path = out_dir.join(format!("{stem}.{}.png", names[b]));
+                    let bytes = quicklook::thermal_png(v.width, v.height, bt, range)
+                        .map_err(png_err(&path))?;
+                    thermal_pngs.push((b, range, bytes, path));
+                }
+            }
+            let main_png = out_dir.join(format!("{stem}.png"));
+            match rgb {
+                Some(ch) => {
+                    let c = |i: usize| prods[ch[i]].brf.as_deref().expect("reflective band");
+                    let bytes = quicklook::reflective_png(v.width, v.height, [c(0), c(1), c(2)])
+                        .map_err(png_err(&main_png))?;
+                    write_atomic(&main_png, &bytes)?;
+                    let mut bands: Vec<String> = ch.iter().map(|&i| names[i].to_string()).collect();
+                    bands.dedup();
+                    quicklooks.push(QuicklookJson {
+                        file: file_name(&main_png),
+                        kind: "reflective",
+                        bands,
+                        brf_white: Some(quicklook::REFLECTIVE_WHITE),
+                        gamma: Some(quicklook::GAMMA),
+                        range_k: None,
+                        colour_map: None,
+                    });
+                }
+                None => {
+                    // Only thermal bands: the main picture is the first thermal band's.
+                    if let Some((b, range, bytes, _)) = thermal_pngs.first() {
+                        write_atomic(&main_png, bytes)?;
+                        quicklooks.push(QuicklookJson {
+                            file: file_name(&main_png),
+                            kind: "thermal",
+                            bands: vec![names[*b].to_string()],
+                            brf_white: None,
+                            gamma: None,
+                            range_k: Some([range.0, range.1]),
+                            colour_map: Some("viridis"),
+                        });
+                    }
+                }
+            }
+            if main_png.exists() {
+                files.push(main_png);
+            }
+            for (b, range, bytes, path) in thermal_pngs {
+                write_atomic(&path, &bytes)?;
+                quicklooks.push(QuicklookJson {
+                    file: file_name(&path),
+                    kind: "thermal",
+                    bands: vec![names[b].to_string()],
+                    brf_white: None,
+                    gamma: None,
+                    range_k: Some([range.0, range.1]),
+                    colour_map: Some("viridis"),
+                });
+                files.push(path);
+            }
+
+            // Summary rows.
+            for (b, img) in v.bands.iter().enumerate() {
+                let (m, e) = img.image_mean();
+                let row = |quantity, value, stderr| SummaryRow {
+                    sensor: sensor.name.clone(),
+                    label: v.view.label.clone(),
+                    signed_zenith: v.view.signed_zenith_deg,
+                    view_zenith: v.view.zenith_deg,
+                    view_azimuth: v.view.azimuth_deg,
+                    band: names[b].to_string(),
+                    quantity,
+                    value,
+                    stderr,
+                };
+                match &tables[b] {
+                    None => summary.push(row(
+                        Quantity::Brf,
+                        std::f64::consts::PI * m,
+                        std::f64::consts::PI * e,
+                    )),
+                    Some(t) => {
+                        let bt = t.temperature(m);
+                        let se = if m > 0.0 {
+                            t.temperature_stderr(m, e)
+                        } else {
+                            f64::NAN
+                        };
+                        summary.push(row(Quantity::Bt, bt, se));
+                        if exp.band_centre[b] {
+                            let tc = band_centre_temperature(t.range_um(), m);
+                            let lc = 0.5 * (t.range_um()[0] + t.range_um()[1]);
+                            summary.push(row(Quantity::BtBandCentre, tc, e / planck_dt(lc, tc)));
+                        }
+                    }
+                }
+            }
+            nodata_total += v.nodata;
+            views_json.push(ViewJson {
+                label: v.view.label.clone(),
+                signed_zenith: v.view.signed_zenith_deg,
+                zenith: v.view.zenith_deg,
+                azimuth: v.view.azimuth_deg,
+                nodata_pixels: v.nodata,
+                exr: file_name(&exr_path),
+            });
+        }
+        // Directional anisotropy of thermal bands over a sweep.
+        if views.len() > 1 && views.iter().all(|v| v.view.signed_zenith_deg.is_some()) {
+            for b in 0..names.len() {
+                if tables[b].is_none() {
+                    continue;
+                }
+                let bt_rows: Vec<SummaryRow> = summary[first_row..]
+                    .iter()
+                    .filter(|r| r.quantity == Quantity::Bt && r.band == names[b])
+                    .cloned()
+                    .collect();
+                let n = bt_rows.len() as f64;
+                let mean = bt_rows.iter().map(|r| r.value).sum::<f64>() / n;
+                let sum_var: f64 = bt_rows.iter().map(|r| r.stderr * r.stderr).sum();
+                for r in bt_rows {
+                    // Var(BT_i − mean) = σ_i² (1 − 2/n) + Σ σ_j² / n² for independent views.
+                    let var = r.stderr * r.stderr * (1.0 - 2.0 / n) + sum_var / (n * n);
+                    summary.push(SummaryRow {
+                        quantity: Quantity::Da,
+                        value: r.value - mean,
+                        stderr: var.max(0.0).sqrt(),
+                        ..r
+                    });
+                }
+            }
+        }
+        sensors_json.push(SensorJson {
+            name: sensor.name.clone(),
+            spp: views.first().map_or(sensor.spp, |v| v.spp),
+            width: views.first().map_or(0, |v| v.width),
+            height: views.first().map_or(0, |v| v.height),
+            views: views_json,
+        });
+    }
+
+    // summary.csv
+    let mut csv = String::from("sensor,view_zenith,view_azimuth,band,quantity,value,stderr\n");
+    for r in &summary {
+        csv.push_str(&format!(
+            "{},{},{},{},{},{},{}\n",
+            r.sensor,
+            csv_number(r.view_zenith),
+            csv_number(r.view_azimuth),
+            r.band,
+            r.quantity.as_str(),
+            csv_number(r.value),
+            csv_number(r.stderr)
+        ));
+    }
+    let csv_path = out_dir.join("summary.csv");
+    write_atomic(&csv_path, csv.as_bytes())?;
+    files.push(csv_path);
+
+    // run.json, last.
+    let mut timings: Vec<TimingJson> = extra
+        .timings
+        .iter()
+        .chain(&render.timings)
+        .map(|t| TimingJson {
+            stage: t.stage.clone(),
+            seconds: t.seconds,
+        })
+        .collect();
+    timings.push(TimingJson {
+        stage: "write_outputs".into(),
+        seconds: started.elapsed().as_secs_f64(),
+    });
+    let run = RunJson {
+        sylva_version: env!("CARGO_PKG_VERSION"),
+        experiment: ExpJson {
+            name: &exp.name,
+            file: exp.file.display().to_string(),
+            hash: &exp.hash,
+        },
+        scene_hash,
+        scene_file: extra.scene_file.as_ref().map(|p| p.display().to_string()),
+        backend: &render.backend,
+        backend_requested: extra.backend_requested.as_deref(),
+        device: &render.device,
+        seed: exp.seed,
+        spp_override: extra.spp_override,
+        min_depth: exp.min_depth,
+        max_depth: exp.max_depth,
+        sensors: sensors_json,
+        nodata_pixels: nodata_total,
+        rays: render.rays,
+        timings,
+        quicklooks,
+        notes: &extra.notes,
+    };
+    let json_path = out_dir.join("run.json");
+    let mut json = serde_json::to_string_pretty(&run).map_err(|e| Error::Output {
+        path: json_path.clone(),
+        message: e.to_string(),
+    })?;
+    json.push('\n');
+    write_atomic(&json_path, json.as_bytes())?;
+    files.push(json_path);
+
+    Ok(OutputReport {
+        out_dir: out_dir.to_path_buf(),
+        files,
+        summary,
+        nodata: nodata_total,
+        removed_temporaries,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_numbers_are_short_and_exact_enough() {
+        assert_eq!(csv_number(30.0), "30");
+        assert_eq!(csv_number(302.79999999999995), "302.8");
+        assert_eq!(csv_number(0.123456789), "0.12345679");
+        assert_eq!(csv_number(-0.0), "0");
+        assert_eq!(csv_number(f64::NAN), "NaN");
+    }
+
+    #[test]
+    fn stems_carry_the_view_label() {
+        assert_eq!(view_stem("nadir", ""), "nadir");
+        assert_eq!(view_stem("pp", "vz-05"), "pp_vz-05");
+    }
+}

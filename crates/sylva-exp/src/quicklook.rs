@@ -1,0 +1,315 @@
+//! Quick-look PNG pictures: fixed scaling for reflective bands, a colour scale with a legend for
+//! thermal bands.
+//!
+//! Reflective pictures map BRF to 8 bits as `255 · clamp(BRF / 0.5, 0, 1)^(1/2.2)` per channel
+//! ([`REFLECTIVE_WHITE`]), so pictures of different runs compare by eye. Channels: `red`, `green`,
+//! `blue` as true colour when all three bands exist; else `nir`, `red`, `green` (or `red` again)
+//! as colour infrared when `nir` and `red` exist; else the first reflective band in grey.
+//! Thermal pictures map brightness temperature linearly onto the viridis colour scale over a
+//! range given by the caller (the sensor's minimum and maximum over all its views), drawn with
+//! its end values under the image. No-data pixels are magenta. Small images are enlarged by an
+//! integer factor (nearest neighbour) to at least [`MIN_SIDE`] pixels.
+
+/// BRF shown as full white in reflective pictures.
+pub const REFLECTIVE_WHITE: f64 = 0.5;
+/// Gamma of reflective pictures.
+pub const GAMMA: f64 = 2.2;
+/// Small images are enlarged until their longer side is at least this many pixels.
+pub const MIN_SIDE: u32 = 256;
+/// Colour of no-data pixels.
+pub const NODATA_RGB: [u8; 3] = [255, 0, 255];
+
+const MAX_SIDE: u32 = 4096;
+
+/// Which bands go into the red, green and blue channels of a reflective picture, as indices into
+/// `names` among the `reflective` ones; `None` when no band is reflective.
+pub fn reflective_channels(names: &[&str], reflective: &[bool]) -> Option<[usize; 3]> {
+    let find = |n: &str| {
+        names
+            .iter()
+            .zip(reflective)
+            .position(|(m, &r)| r && *m == n)
+    };
+    if let (Some(r), Some(g), Some(b)) = (find("red"), find("green"), find("blue")) {
+        return Some([r, g, b]);
+    }
+    if let (Some(n), Some(r)) = (find("nir"), find("red")) {
+        return Some([n, r, find("green").unwrap_or(r)]);
+    }
+    let first = reflective.iter().position(|&r| r)?;
+    Some([first; 3])
+}
+
+fn scale_factor(width: u32, height: u32) -> u32 {
+    let side = width.max(height).max(1);
+    let k = MIN_SIDE.div_ceil(side).max(1);
+    k.min((MAX_SIDE / side).max(1))
+}
+
+fn brf_byte(v: f32) -> Option<u8> {
+    if !v.is_finite() {
+        return None;
+    }
+    let x = (v as f64 / REFLECTIVE_WHITE)
+        .clamp(0.0, 1.0)
+        .powf(1.0 / GAMMA);
+    Some((x * 255.0).round() as u8)
+}
+
+/// A reflective picture from per-pixel BRF of the red, green and blue channels (row-major, row 0
+/// north); returns PNG bytes.
+pub fn reflective_png(width: u32, height: u32, rgb: [&[f32]; 3]) -> Result<Vec<u8>, String> {
+    let k = scale_factor(width, height);
+    let (w, h) = (width * k, height * k);
+    let mut img = vec![0u8; (w * h * 3) as usize];
+    for y in 0..h {
+        for x in 0..w {
+            let p = ((y / k) * width + x / k) as usize;
+            let px = match (
+                brf_byte(rgb[0][p]),
+                brf_byte(rgb[1][p]),
+                brf_byte(rgb[2][p]),
+            ) {
+                (Some(r), Some(g), Some(b)) => [r, g, b],
+                _ => NODATA_RGB,
+            };
+            let o = ((y * w + x) * 3) as usize;
+            img[o..o + 3].copy_from_slice(&px);
+        }
+    }
+    encode(w, h, &img)
+}
+
+const VIRIDIS: [[u8; 3]; 9] = [
+    [68, 1, 84],
+    [71, 44, 122],
+    [59, 81, 139],
+    [44, 113, 142],
+    [33, 144, 141],
+    [39, 173, 129],
+    [92, 200, 99],
+    [170, 220, 50],
+    [253, 231, 37],
+];
+
+/// The viridis colour of `t` in [0, 1] (clamped), by linear interpolation of 9 stops.
+pub fn viridis(t: f64) -> [u8; 3] {
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let x = t * (VIRIDIS.len() - 1) as f64;
+    let i = (x.floor() as usize).min(VIRIDIS.len() - 2);
+    let f = x - i as f64;
+    let mut c = [0u8; 3];
+    for (k, out) in c.iter_mut().enumerate() {
+        let a = VIRIDIS[i][k] as f64;
+        let b = VIRIDIS[i + 1][k] as f64;
+        *out = (a + (b - a) * f).round() as u8;
+    }
+    c
+}
+
+/// The range a thermal picture shows for valid values `bt`: their minimum and maximum, widened
+/// to at least 1 K around their middle; `None` when no value is finite.
+pub fn thermal_range<'a>(bt: impl IntoIterator<Item = &'a f32>) -> Option<(f64, f64)> {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for &v in bt {
+        if v.is_finite() {
+            lo = lo.min(v as f64);
+            hi = hi.max(v as f64);
+        }
+    }
+    if !lo.is_finite() {
+        return None;
+    }
+    if hi - lo < 1.0 {
+        let mid = 0.5 * (lo + hi);
+        lo = mid - 0.5;
+        hi = mid + 0.5;
+    }
+    Some((lo, hi))
+}
+
+/// Height of the legend strip under a thermal picture (pixels).
+pub const LEGEND_HEIGHT: u32 = 34;
+
+/// A thermal picture of per-pixel brightness temperature `bt` (K) on the viridis scale from
+/// `range.0` to `range.1`, with a legend strip (colour bar and its end values) underneath;
+/// returns PNG bytes.
+pub fn thermal_png(
+    width: u32,
+    height: u32,
+    bt: &[f32],
+    range: (f64, f64),
+) -> Result<Vec<u8>, String> {
+    let k = scale_factor(width, height);
+    let w = (width * k).max(160);
+    let (iw, ih) = (width * k, height * k);
+    let h = ih + LEGEND_HEIGHT;
+    let bg = [24u8, 24, 24];
+    let mut img: Vec<u8> = std::iter::repeat_n(bg, (w * h) as usize)
+        .flatten()
+        .collect();
+    let span = (range.1 - range.0).max(1e-12);
+    let put = |img: &mut Vec<u8>, x: u32, y: u32, c: [u8; 3]| {
+        let o = ((y * w + x) * 3) as usize;
+        img[o..o + 3].copy_from_slice(&c);
+    };
+    for y in 0..ih {
+        for x in 0..iw {
+            let v = bt[((y / k) * width + x / k) as usize];
+            let c = if v.is_finite() {
+                viridis((v as f64 - range.0) / span)
+            } else {
+                NODATA_RGB
+            };
+            put(&mut img, x, y, c);
+        }
+    }
+    // Colour bar.
+    let (x0, x1) = (4, w - 4);
+    for y in ih + 4..ih + 14 {
+        for x in x0..x1 {
+            put(
+                &mut img,
+                x,
+                y,
+                viridis((x - x0) as f64 / (x1 - x0 - 1) as f64),
+            );
+        }
+    }
+    // End values.
+    let lo = format!("{:.2}K", range.0);
+    let hi = format!("{:.2}K", range.1);
+    let ty = ih + 19;
+    draw_text(&mut img, w, x0, ty, &lo);
+    let hi_w = text_width(&hi);
+    draw_text(&mut img, w, x1.saturating_sub(hi_w), ty, &hi);
+    encode(w, h, &img)
+}
+
+const GLYPH_SCALE: u32 = 2;
+
+fn glyph(c: char) -> [u8; 5] {
+    match c {
+        '0' => [0b111, 0b101, 0b101, 0b101, 0b111],
+        '1' => [0b010, 0b110, 0b010, 0b010, 0b111],
+        '2' => [0b111, 0b001, 0b111, 0b100, 0b111],
+        '3' => [0b111, 0b001, 0b111, 0b001, 0b111],
+        '4' => [0b101, 0b101, 0b111, 0b001, 0b001],
+        '5' => [0b111, 0b100, 0b111, 0b001, 0b111],
+        '6' => [0b111, 0b100, 0b111, 0b101, 0b111],
+        '7' => [0b111, 0b001, 0b001, 0b001, 0b001],
+        '8' => [0b111, 0b101, 0b111, 0b101, 0b111],
+        '9' => [0b111, 0b101, 0b111, 0b001, 0b111],
+        '.' => [0b000, 0b000, 0b000, 0b000, 0b010],
+        '-' => [0b000, 0b000, 0b111, 0b000, 0b000],
+        'K' => [0b101, 0b101, 0b110, 0b101, 0b101],
+        _ => [0; 5],
+    }
+}
+
+fn text_width(s: &str) -> u32 {
+    s.chars().count() as u32 * 4 * GLYPH_SCALE
+}
+
+fn draw_text(img: &mut [u8], w: u32, x0: u32, y0: u32, s: &str) {
+    for (i, c) in s.chars().enumerate() {
+        let g = glyph(c);
+        let cx = x0 + i as u32 * 4 * GLYPH_SCALE;
+        for (row, bits) in g.iter().enumerate() {
+            for col in 0..3u32 {
+                if bits & (0b100 >> col) == 0 {
+                    continue;
+                }
+                for dy in 0..GLYPH_SCALE {
+                    for dx in 0..GLYPH_SCALE {
+                        let x = cx + col * GLYPH_SCALE + dx;
+                        let y = y0 + row as u32 * GLYPH_SCALE + dy;
+                        if x < w {
+                            let o = ((y * w + x) * 3) as usize;
+                            if o + 3 <= img.len() {
+                                img[o..o + 3].copy_from_slice(&[235, 235, 235]);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+fn encode(w: u32, h: u32, rgb: &[u8]) -> Result<Vec<u8>, String> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w, h);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut writer = enc.write_header().map_err(|e| e.to_string())?;
+        writer.write_image_data(rgb).map_err(|e| e.to_string())?;
+        writer.finish().map_err(|e| e.to_string())?;
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn decode(bytes: &[u8]) -> (u32, u32, Vec<u8>) {
+        let dec = png::Decoder::new(std::io::Cursor::new(bytes));
+        let mut r = dec.read_info().expect("png header");
+        let mut buf = vec![0; r.output_buffer_size()];
+        let info = r.next_frame(&mut buf).expect("png frame");
+        buf.truncate(info.buffer_size());
+        (info.width, info.height, buf)
+    }
+
+    #[test]
+    fn reflective_scaling_is_fixed_and_nodata_is_magenta() {
+        let v = [0.0f32, 0.5, 0.125, f32::NAN];
+        let bytes = reflective_png(2, 2, [&v, &v, &v]).expect("encode");
+        let (w, h, px) = decode(&bytes);
+        assert_eq!((w, h), (256, 256));
+        assert_eq!(&px[0..3], &[0, 0, 0]);
+        let at = |x: u32, y: u32| {
+            let o = ((y * w + x) * 3) as usize;
+            [px[o], px[o + 1], px[o + 2]]
+        };
+        assert_eq!(at(200, 0), [255, 255, 255]);
+        // 0.125 / 0.5 = 0.25; 0.25^(1/2.2) · 255 = 136.
+        assert_eq!(at(0, 200), [136, 136, 136]);
+        assert_eq!(at(200, 200), NODATA_RGB);
+    }
+
+    #[test]
+    fn channel_choice_follows_band_names() {
+        assert_eq!(
+            reflective_channels(&["red", "nir", "tir"], &[true, true, false]),
+            Some([1, 0, 0])
+        );
+        assert_eq!(
+            reflective_channels(&["blue", "green", "red"], &[true; 3]),
+            Some([2, 1, 0])
+        );
+        assert_eq!(reflective_channels(&["b1"], &[true]), Some([0; 3]));
+        assert_eq!(reflective_channels(&["tir"], &[false]), None);
+    }
+
+    #[test]
+    fn thermal_picture_has_a_legend_and_the_scale_ends() {
+        let bt = [290.0f32, 300.0, f32::NAN, 295.0];
+        let range = thermal_range(&bt).expect("finite values");
+        assert_eq!(range, (290.0, 300.0));
+        let (w, h, px) = decode(&thermal_png(2, 2, &bt, range).expect("encode"));
+        assert_eq!((w, h), (256, 256 + LEGEND_HEIGHT));
+        assert_eq!(&px[0..3], &viridis(0.0));
+        let o = (255 * 3) as usize;
+        assert_eq!(&px[o..o + 3], &viridis(1.0));
+        assert_eq!(thermal_range(&[300.0f32, 300.0]), Some((299.5, 300.5)));
+        assert_eq!(thermal_range(&[f32::NAN]), None);
+    }
+}

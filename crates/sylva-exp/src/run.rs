@@ -1,0 +1,91 @@
+//! The experiment runner the CLI calls: generate → render with the renderer it is given →
+//! outputs. It never chooses a backend: the caller passes one in.
+
+use crate::error::Result;
+use crate::experiment::Experiment;
+use crate::output::{write_outputs, OutputReport, RunInfo};
+use std::path::PathBuf;
+use std::time::Instant;
+use sylva_render::{Progress, Renderer, Timing};
+use sylva_scene::{Scene, SceneStats};
+
+/// Options of a run.
+pub struct RunOptions<'a> {
+    /// Output folder; `None` means the experiment's `output`.
+    pub output: Option<PathBuf>,
+    /// Samples per pixel for every sensor instead of each sensor's `spp`.
+    pub spp: Option<u32>,
+    /// Receives render progress.
+    pub progress: &'a dyn Progress,
+    /// Timings, notes and options the caller adds to `run.json`.
+    pub info: RunInfo,
+}
+
+/// What a run did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunReport {
+    /// Statistics of the rendered scene.
+    pub scene_stats: SceneStats,
+    /// Its content hash.
+    pub scene_hash: String,
+    /// The files written.
+    pub outputs: OutputReport,
+}
+
+fn seconds_since(t: Instant, stage: &str) -> Timing {
+    Timing {
+        stage: stage.into(),
+        seconds: t.elapsed().as_secs_f64(),
+    }
+}
+
+/// Renders `scene` for `exp` with `renderer` and writes the outputs.
+///
+/// # Errors
+/// [`crate::Error::Render`] when the renderer fails or refuses the spec; output errors as
+/// [`write_outputs`].
+pub fn render_scene(
+    exp: &Experiment,
+    scene: &Scene,
+    renderer: &mut dyn Renderer,
+    opts: &RunOptions<'_>,
+) -> Result<RunReport> {
+    let spec = exp.render_spec(opts.spp);
+    let t = Instant::now();
+    let render = renderer.render(scene, &spec, opts.progress)?;
+    let mut info = opts.info.clone();
+    info.timings.push(seconds_since(t, "render"));
+    if info.spp_override.is_none() {
+        info.spp_override = opts.spp;
+    }
+    let out_dir = opts.output.clone().unwrap_or_else(|| exp.output.clone());
+    let scene_hash = scene.content_hash();
+    let outputs = write_outputs(exp, &scene_hash, &render, &out_dir, &info)?;
+    Ok(RunReport {
+        scene_stats: scene.stats(),
+        scene_hash,
+        outputs,
+    })
+}
+
+/// Generates the experiment's scene, renders it with `renderer` and writes the outputs.
+///
+/// # Errors
+/// As [`Experiment::build_scene`] and [`render_scene`].
+pub fn run(
+    exp: &Experiment,
+    renderer: &mut dyn Renderer,
+    opts: &RunOptions<'_>,
+) -> Result<RunReport> {
+    let t = Instant::now();
+    let scene = exp.build_scene()?;
+    let mut info = opts.info.clone();
+    info.timings.push(seconds_since(t, "generate"));
+    let opts = RunOptions {
+        output: opts.output.clone(),
+        spp: opts.spp,
+        progress: opts.progress,
+        info,
+    };
+    render_scene(exp, &scene, renderer, &opts)
+}

@@ -1,0 +1,674 @@
+//! The experiment file, version 1, as written by hand: one struct per YAML key.
+//!
+//! The doc comment of each struct and field is the user reference for its key (docs/EXPERIMENTS.md
+//! quotes them). Angles are in degrees, lengths in metres, temperatures in kelvin, wavelengths in
+//! micrometres. Relative paths are relative to the experiment file. Unknown keys are errors, with
+//! the closest known key suggested. These structs hold the file as written; [`crate::load`]
+//! checks them and resolves them into an [`crate::Experiment`].
+
+use serde::de::{self, Deserializer, MapAccess, Visitor};
+use serde::Deserialize;
+use std::fmt;
+use std::path::PathBuf;
+
+pub use sylva_scene::Boundary;
+
+/// A YAML mapping from names to values that keeps the file's order (bands, materials and sensors
+/// are rendered and written in the order the file gives them). A repeated name is an error
+/// (reported by validation with both lines).
+#[derive(Clone, Debug, PartialEq)]
+pub struct NamedMap<T>(pub Vec<(String, T)>);
+
+impl<T> Default for NamedMap<T> {
+    fn default() -> Self {
+        NamedMap(Vec::new())
+    }
+}
+
+impl<T> NamedMap<T> {
+    /// The value named `name`.
+    pub fn get(&self, name: &str) -> Option<&T> {
+        self.0.iter().find(|(n, _)| n == name).map(|(_, v)| v)
+    }
+    /// Entries in file order.
+    pub fn iter(&self) -> impl Iterator<Item = (&String, &T)> {
+        self.0.iter().map(|(n, v)| (n, v))
+    }
+    /// Number of entries.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for NamedMap<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
+            type Value = NamedMap<T>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a mapping from names to entries")
+            }
+            fn visit_unit<E: de::Error>(self) -> Result<Self::Value, E> {
+                Ok(NamedMap(Vec::new()))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
+                let mut out: Vec<(String, T)> = Vec::new();
+                while let Some(key) = map.next_key::<String>()? {
+                    let value = map.next_value::<T>()?;
+                    // A repeated name keeps its first entry; the validator reports it with
+                    // its line (from the span index).
+                    if !out.iter().any(|(n, _)| *n == key) {
+                        out.push((key, value));
+                    }
+                }
+                Ok(NamedMap(out))
+            }
+        }
+        d.deserialize_map(V(std::marker::PhantomData))
+    }
+}
+
+/// The whole experiment file.
+///
+/// Required keys: `scene`, `materials`, `bands`, `illumination`, `sensors`. Optional: `name`,
+/// `seed`, `render`, `output`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct ExperimentFile {
+    /// Name of the experiment, written to `run.json`. Default: the file name without extension.
+    pub name: Option<String>,
+    /// Seed of every random choice (leaf positions and angles, random placement, the samples of
+    /// every pixel): the same file and seed give the same scene and images bit for bit.
+    /// Default 0.
+    #[serde(default)]
+    pub seed: u64,
+    /// The geometry: tile, boundary, ground and objects.
+    pub scene: SceneDef,
+    /// Materials by name: optics per band and, for thermal bands, temperatures.
+    pub materials: NamedMap<MaterialDef>,
+    /// Spectral bands by name, all rendered in one pass (at most 8). Band names are used in
+    /// `optics`, EXR channel names and `summary.csv`; letters, digits, `_` and `-` only.
+    pub bands: NamedMap<BandDef>,
+    /// The sun.
+    pub illumination: IlluminationDef,
+    /// Sensors by name; the name is the stem of its output files (letters, digits, `_`, `-`).
+    pub sensors: NamedMap<SensorDef>,
+    /// Path-depth settings. Default: `{min_depth: 3, max_depth: 256}`.
+    #[serde(default)]
+    pub render: RenderDef,
+    /// Output folder, relative to the experiment file; the CLI's `--output` overrides it.
+    /// Default: `out/NAME` beside the experiment file.
+    pub output: Option<PathBuf>,
+    /// A parameter sweep (docs/SWEEPS.md): read by `sylva sweep`, which renders the experiment at
+    /// every point; a plain `run` refuses a file with this block rather than ignore it.
+    pub sweep: Option<serde_yaml_ng::Value>,
+}
+
+/// `scene`: the tile, its boundary, the ground and the objects on it.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct SceneDef {
+    /// `[[x0, x1], [y0, y1]]`: the tile's x range and y range (m), x0 < x1, y0 < y1. Sensors
+    /// image the tile unless they give a footprint.
+    pub extent: [[f64; 2]; 2],
+    /// `periodic` (default): the tile repeats without end in x and y (PHYSICS.md, "Boundary
+    /// condition"); `open`: nothing repeats and rays leaving the tile sideways escape.
+    #[serde(default)]
+    pub boundary: Boundary,
+    /// The ground. Without it, sensors that see through the objects see the sky and those pixels
+    /// are no-data.
+    pub ground: Option<GroundDef>,
+    /// Objects placed on the ground. Default: none.
+    #[serde(default)]
+    pub objects: Vec<ObjectDef>,
+}
+
+/// `scene.ground`: a flat plane at z = 0 covering the tile, or terrain from a DEM.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct GroundDef {
+    /// Material of the ground (a name from `materials`). Required.
+    pub material: Option<String>,
+    /// Terrain from a DEM file instead of the flat plane: an ESRI ASCII grid (`.asc`), a GeoTIFF
+    /// (`.tif`, `.tiff`) or points (`.xyz`, `.csv`, `.txt`, `.pts`: x y z per line), triangulated.
+    /// It must cover the tile; objects without a z sit on it. Under `periodic` it must not reach
+    /// beyond the tile and its opposite edges must match (within 0.05 m), or the seams would show.
+    pub dem: Option<PathBuf>,
+}
+
+/// One item of `scene.objects`: a named geometry and where it goes.
+///
+/// Exactly one geometry key: `leaf_cloud` (`model` and `lsystem` are reserved for later and
+/// reported as not supported yet). The geometry is built once and instanced at every placement.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct ObjectDef {
+    /// Name of the object (unique; used in statistics, the scene file and error messages, and to
+    /// derive the object's random streams from the experiment seed).
+    pub name: String,
+    /// A crown volume filled with small flat leaves.
+    pub leaf_cloud: Option<LeafCloudDef>,
+    /// Mesh-file objects (`{obj|gltf: FILE, materials: {...}}`): not supported yet.
+    pub model: Option<serde_yaml_ng::Value>,
+    /// L-system objects (`{grammar: FILE, params: {...}}`): not supported yet.
+    pub lsystem: Option<serde_yaml_ng::Value>,
+    /// Where the object goes: `random`, `at` or `file`.
+    pub placement: PlacementDef,
+}
+
+/// `leaf_cloud`: leaves filling a crown volume, or explicit leaves from a file.
+///
+/// Give exactly one of `lai`, `count` or `file`. With `lai` or `count`, `shape` and `leaf` are
+/// required; with `file` they are not used (the file gives every leaf).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct LeafCloudDef {
+    /// The crown volume, centred at `offset`: `{box: {size: [x, y, z]}}`, `{sphere: {radius}}`,
+    /// `{ellipsoid: {radii: [a, b, c]}}`, `{cylinder: {radius, height}}` or
+    /// `{cone: {radius, height}}` (apex up).
+    pub shape: Option<ShapeDef>,
+    /// `[x, y, z]`: the crown centre relative to the object origin, which sits on the ground at
+    /// the placement (m). Default `[0, 0, 0]`.
+    #[serde(default)]
+    pub offset: [f64; 3],
+    /// Leaf shape, size and angle distribution.
+    pub leaf: Option<LeafDef>,
+    /// Leaf area index of the crown: one-sided leaf area divided by the crown's largest horizontal
+    /// cross-section (m²/m², > 0).
+    pub lai: Option<f64>,
+    /// Number of leaves (≥ 1), instead of `lai`.
+    pub count: Option<u64>,
+    /// Explicit disc leaves, one per line `radius xc yc zc nx ny nz` relative to the crown centre
+    /// (plain or gzip when the name ends in `.gz`), instead of `lai` or `count`.
+    pub file: Option<PathBuf>,
+    /// Material of every leaf (a name from `materials`).
+    pub material: String,
+}
+
+/// `shape`: the crown volume (m), centred on its own origin; a mapping with exactly one key.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(try_from = "ShapeRepr")]
+pub enum ShapeDef {
+    /// `{box: {size: [x, y, z]}}`: an axis-aligned box of these full edge lengths.
+    Box {
+        /// Full edge lengths x, y, z (m, > 0).
+        size: [f64; 3],
+    },
+    /// `{sphere: {radius: r}}`.
+    Sphere {
+        /// Radius (m, > 0).
+        radius: f64,
+    },
+    /// `{ellipsoid: {radii: [a, b, c]}}`: an axis-aligned ellipsoid of these semi-axes.
+    Ellipsoid {
+        /// Semi-axes x, y, z (m, > 0).
+        radii: [f64; 3],
+    },
+    /// `{cylinder: {radius: r, height: h}}`: vertical, centred on its mid-height.
+    Cylinder {
+        /// Radius (m, > 0).
+        radius: f64,
+        /// Height (m, > 0).
+        height: f64,
+    },
+    /// `{cone: {radius: r, height: h}}`: vertical, apex up, centred on its mid-height.
+    Cone {
+        /// Base radius (m, > 0).
+        radius: f64,
+        /// Height (m, > 0).
+        height: f64,
+    },
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+struct BoxRepr {
+    size: [f64; 3],
+}
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+struct SphereRepr {
+    radius: f64,
+}
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+struct EllipsoidRepr {
+    radii: [f64; 3],
+}
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+struct RadiusHeightRepr {
+    radius: f64,
+    height: f64,
+}
+
+/// The file form of [`ShapeDef`]: a mapping whose one key names the shape.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+struct ShapeRepr {
+    #[serde(rename = "box")]
+    box_: Option<BoxRepr>,
+    sphere: Option<SphereRepr>,
+    ellipsoid: Option<EllipsoidRepr>,
+    cylinder: Option<RadiusHeightRepr>,
+    cone: Option<RadiusHeightRepr>,
+}
+
+/// "give exactly one of ..." when the one-key mapping `field` has `n` keys. The leading
+/// `@field: ` tells the loader which child of the reported path the message is about (serde
+/// reports conversion errors at the parent).
+fn one_of(field: &str, n: usize, keys: &str) -> String {
+    format!("@{field}: give exactly one of {keys} ({n} given)")
+}
+
+impl TryFrom<ShapeRepr> for ShapeDef {
+    type Error = String;
+    fn try_from(r: ShapeRepr) -> Result<Self, String> {
+        let n = r.box_.is_some() as usize
+            + r.sphere.is_some() as usize
+            + r.ellipsoid.is_some() as usize
+            + r.cylinder.is_some() as usize
+            + r.cone.is_some() as usize;
+        if n != 1 {
+            return Err(one_of(
+                "shape",
+                n,
+                "`box`, `sphere`, `ellipsoid`, `cylinder` or `cone`",
+            ));
+        }
+        Ok(if let Some(b) = r.box_ {
+            ShapeDef::Box { size: b.size }
+        } else if let Some(b) = r.sphere {
+            ShapeDef::Sphere { radius: b.radius }
+        } else if let Some(b) = r.ellipsoid {
+            ShapeDef::Ellipsoid { radii: b.radii }
+        } else if let Some(b) = r.cylinder {
+            ShapeDef::Cylinder {
+                radius: b.radius,
+                height: b.height,
+            }
+        } else {
+            let b = r.cone.expect("one shape is given");
+            ShapeDef::Cone {
+                radius: b.radius,
+                height: b.height,
+            }
+        })
+    }
+}
+
+/// `leaf`: `{shape: disc, radius: R}` or `{shape: square, size: S}`, plus `lad`.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct LeafDef {
+    /// `disc` or `square`.
+    pub shape: LeafShapeKind,
+    /// Disc radius (m, > 0); only with `shape: disc`.
+    pub radius: Option<f64>,
+    /// Square side (m, > 0); only with `shape: square`.
+    pub size: Option<f64>,
+    /// Leaf angle distribution. Default `spherical`.
+    #[serde(default)]
+    pub lad: LadDef,
+}
+
+/// `leaf.shape`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LeafShapeKind {
+    /// A disc of `radius` (a triangle fan of the same area).
+    Disc,
+    /// A square of side `size` (two triangles).
+    Square,
+}
+
+/// `lad`: the distribution of leaf normals.
+///
+/// `spherical` (uniform on the sphere, G = 0.5), `planophile`, `erectophile`, `uniform` (de Wit's
+/// distributions), `horizontal`, `vertical`, or `{mean_inclination: DEG}` (Campbell's
+/// ellipsoidal distribution with that mean leaf inclination, 0 < DEG < 90).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum LadDef {
+    /// Normals uniform on the sphere.
+    #[default]
+    Spherical,
+    /// de Wit planophile, g(θ) = (2/π)(1 + cos 2θ).
+    Planophile,
+    /// de Wit erectophile, g(θ) = (2/π)(1 − cos 2θ).
+    Erectophile,
+    /// de Wit uniform, g(θ) = 2/π.
+    Uniform,
+    /// All leaves horizontal.
+    Horizontal,
+    /// All leaves vertical.
+    Vertical,
+    /// Ellipsoidal distribution with this mean inclination (degrees).
+    MeanInclination(f64),
+}
+
+const LAD_NAMES: &[&str] = &[
+    "spherical",
+    "planophile",
+    "erectophile",
+    "uniform",
+    "horizontal",
+    "vertical",
+    "mean_inclination",
+];
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+struct MeanInclinationRepr {
+    mean_inclination: f64,
+}
+
+impl<'de> Deserialize<'de> for LadDef {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = LadDef;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a leaf angle distribution name or {mean_inclination: DEG}")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
+                Ok(match v {
+                    "spherical" => LadDef::Spherical,
+                    "planophile" => LadDef::Planophile,
+                    "erectophile" => LadDef::Erectophile,
+                    "uniform" => LadDef::Uniform,
+                    "horizontal" => LadDef::Horizontal,
+                    "vertical" => LadDef::Vertical,
+                    _ => return Err(E::unknown_variant(v, LAD_NAMES)),
+                })
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
+                let r =
+                    MeanInclinationRepr::deserialize(de::value::MapAccessDeserializer::new(map))?;
+                Ok(LadDef::MeanInclination(r.mean_inclination))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// `placement`: where the object's origin goes; one of
+/// `{random: {count: N, min_distance: D}}`, `{at: [[x, y, z], ...]}` or `{file: trees.csv}`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(try_from = "PlacementRepr")]
+pub enum PlacementDef {
+    /// `{random: {count: N, min_distance: D}}`: N origins uniform in the tile (seeded), at least
+    /// D metres apart (periodic distance under a periodic boundary), on the ground.
+    Random {
+        /// Number of objects (≥ 1).
+        count: usize,
+        /// Minimum distance between origins (m, ≥ 0). Default 0.
+        min_distance: f64,
+    },
+    /// `{at: [[x, y, z], ...]}`: explicit origins; `[x, y]` puts the origin on the ground.
+    At(Vec<Vec<f64>>),
+    /// `{file: trees.csv}`: a CSV file with a header naming columns `x,y[,z][,rotation][,scale]`
+    /// (any order; rotation about z in degrees clockwise from north; uniform scale).
+    File(PathBuf),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+struct RandomRepr {
+    count: usize,
+    #[serde(default)]
+    min_distance: f64,
+}
+
+/// The file form of [`PlacementDef`]: a mapping whose one key names the kind.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+struct PlacementRepr {
+    random: Option<RandomRepr>,
+    at: Option<Vec<Vec<f64>>>,
+    file: Option<PathBuf>,
+}
+
+impl TryFrom<PlacementRepr> for PlacementDef {
+    type Error = String;
+    fn try_from(r: PlacementRepr) -> Result<Self, String> {
+        let n = r.random.is_some() as usize + r.at.is_some() as usize + r.file.is_some() as usize;
+        if n != 1 {
+            return Err(one_of("placement", n, "`random`, `at` or `file`"));
+        }
+        Ok(if let Some(x) = r.random {
+            PlacementDef::Random {
+                count: x.count,
+                min_distance: x.min_distance,
+            }
+        } else if let Some(a) = r.at {
+            PlacementDef::At(a)
+        } else {
+            PlacementDef::File(r.file.expect("one kind is given"))
+        })
+    }
+}
+
+/// One entry of `materials`.
+///
+/// `optics` gives, for every band the material is used in, `reflectance` ρ and `transmittance` τ
+/// (default 0, opaque) with ρ, τ ≥ 0 and ρ + τ ≤ 1. In thermal bands the emissivity is
+/// ε = 1 − ρ − τ (Kirchhoff); an opaque material may give `emissivity: ε` instead of
+/// `reflectance`, and then ρ = 1 − ε, τ = 0. A material used with a thermal band needs
+/// `temperature`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct MaterialDef {
+    /// Optics by band name: `{BAND: {reflectance, transmittance}}` or `{BAND: {emissivity}}`.
+    pub optics: NamedMap<OpticsDef>,
+    /// `temperature: K` (sunlit and shaded alike) or `temperature: {sunlit: K, shaded: K}`; the
+    /// sunlit one applies where the sun's shadow ray escapes (PHYSICS.md, "Thermal bands").
+    pub temperature: Option<TemperatureDef>,
+}
+
+/// One band of a material's `optics`.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct OpticsDef {
+    /// Hemispherical reflectance ρ of either face, 0 ≤ ρ ≤ 1 (Lambertian, BRDF ρ/π).
+    pub reflectance: Option<f64>,
+    /// Hemispherical transmittance τ to the other face, 0 ≤ τ ≤ 1 − ρ. Default 0 (opaque).
+    pub transmittance: Option<f64>,
+    /// Emissivity ε of an opaque material, instead of `reflectance` (then ρ = 1 − ε, τ = 0).
+    pub emissivity: Option<f64>,
+}
+
+/// `temperature`: one value for sunlit and shaded points, or both.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TemperatureDef {
+    /// Sunlit temperature (K, > 0).
+    pub sunlit: f64,
+    /// Shaded temperature (K, > 0).
+    pub shaded: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+struct TemperaturePair {
+    sunlit: f64,
+    shaded: f64,
+}
+
+impl<'de> Deserialize<'de> for TemperatureDef {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = TemperatureDef;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a temperature in kelvin or {sunlit: K, shaded: K}")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Self::Value, E> {
+                Ok(TemperatureDef {
+                    sunlit: v,
+                    shaded: v,
+                })
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Self::Value, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Self::Value, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
+                let p = TemperaturePair::deserialize(de::value::MapAccessDeserializer::new(map))?;
+                Ok(TemperatureDef {
+                    sunlit: p.sunlit,
+                    shaded: p.shaded,
+                })
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// One entry of `bands`: a reflective band `{range_um, direct_fraction}` or a thermal band
+/// `{range_um, thermal: {sky_temperature}}`.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct BandDef {
+    /// `[λ1, λ2]`, the band's wavelength range (µm, 0 < λ1 < λ2). Required for thermal bands
+    /// (the band-mean Planck radiance integrates over it); informative for reflective ones.
+    pub range_um: Option<[f64; 2]>,
+    /// Reflective bands: the sun's share f of the unit horizontal irradiance, 0 ≤ f ≤ 1; the sky
+    /// gives 1 − f as isotropic radiance (PHYSICS.md, "Illumination"). Required.
+    pub direct_fraction: Option<f64>,
+    /// Makes the band thermal: emission by band-mean Planck radiance, outputs in brightness
+    /// temperature.
+    pub thermal: Option<ThermalDef>,
+}
+
+/// `thermal`: the sky of a thermal band, and reporting options.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct ThermalDef {
+    /// Brightness temperature of the isotropic sky (K, > 0).
+    pub sky_temperature: Option<f64>,
+    /// Or the sky's band-mean radiance (W m⁻² sr⁻¹ µm⁻¹, > 0), instead of `sky_temperature`.
+    pub sky_radiance: Option<f64>,
+    /// Also report the band-centre brightness temperature the peer models use (Planck inverted
+    /// at (λ1 + λ2)/2): EXR channel `BAND.bt_band_centre` and `summary.csv` rows of quantity
+    /// `bt_band_centre`. Default false.
+    #[serde(default)]
+    pub band_centre: bool,
+}
+
+/// `illumination`.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct IlluminationDef {
+    /// The sun's direction.
+    pub sun: SunDef,
+}
+
+/// `illumination.sun`: `{zenith, azimuth}` in degrees.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct SunDef {
+    /// Sun zenith angle, 0 ≤ θs < 90.
+    pub zenith: f64,
+    /// Sun azimuth, clockwise from north (0 north, 90 east). Default 0.
+    #[serde(default)]
+    pub azimuth: f64,
+}
+
+/// One entry of `sensors`: exactly one of `orthographic` or `principal_plane`, and `spp`.
+///
+/// `resolution`, `footprint` and `z_ref` may be given at this level or inside the sensor's
+/// block (not both).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct SensorDef {
+    /// An orthographic image from one direction.
+    pub orthographic: Option<OrthographicDef>,
+    /// A sweep of orthographic images along the principal plane.
+    pub principal_plane: Option<PrincipalPlaneDef>,
+    /// Ground size of a pixel (m, > 0); the footprint must be a whole number of pixels.
+    pub resolution: Option<f64>,
+    /// `[[x0, x1], [y0, y1]]`, the imaged area on the reference plane. Default: the tile.
+    pub footprint: Option<[[f64; 2]; 2]>,
+    /// Height of the reference plane (m). Default: the ground's mean height (0).
+    pub z_ref: Option<f64>,
+    /// Samples per pixel (≥ 1); the CLI's `--spp` overrides it for every sensor.
+    pub spp: u32,
+    /// Perspective cameras (sensors issue): not supported yet.
+    pub perspective: Option<serde_yaml_ng::Value>,
+    /// Fisheye cameras (sensors issue): not supported yet.
+    pub fisheye: Option<serde_yaml_ng::Value>,
+    /// Directional BRF without images (sensors issue): not supported yet.
+    pub brf: Option<serde_yaml_ng::Value>,
+    /// Convergence target (sensors issue): not supported yet.
+    pub stderr_target: Option<serde_yaml_ng::Value>,
+}
+
+/// `orthographic`: `{zenith, azimuth, resolution, footprint?, z_ref?}`.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct OrthographicDef {
+    /// View zenith, 0 ≤ θv < 90. Default 0 (nadir).
+    #[serde(default)]
+    pub zenith: f64,
+    /// View azimuth (direction toward the sensor), clockwise from north. Default 0.
+    #[serde(default)]
+    pub azimuth: f64,
+    /// Ground size of a pixel (m, > 0).
+    pub resolution: Option<f64>,
+    /// `[[x0, x1], [y0, y1]]`, the imaged area. Default: the tile.
+    pub footprint: Option<[[f64; 2]; 2]>,
+    /// Height of the reference plane (m). Default: the ground's mean height.
+    pub z_ref: Option<f64>,
+}
+
+/// `principal_plane`: `{zeniths: [start, stop, step]}`, signed view zeniths in degrees.
+///
+/// Positive zeniths lie on the sun's side (backscatter, the hotspot at +θs), negative ones on
+/// the other; each view is an orthographic image with its own files `SENSOR_vz+30.exr`.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct PrincipalPlaneDef {
+    /// `[start, stop, step]`: start ≤ stop, step > 0, every |zenith| < 90; stop is included
+    /// when it falls on the grid.
+    pub zeniths: [f64; 3],
+    /// Ground size of a pixel (m, > 0).
+    pub resolution: Option<f64>,
+    /// `[[x0, x1], [y0, y1]]`, the imaged area. Default: the tile.
+    pub footprint: Option<[[f64; 2]; 2]>,
+    /// Height of the reference plane (m). Default: the ground's mean height.
+    pub z_ref: Option<f64>,
+}
+
+/// `render`: path-depth settings (PHYSICS.md, "Estimator", step 3).
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct RenderDef {
+    /// Russian roulette begins after this many path vertices (≥ 1). Default 3.
+    #[serde(default = "default_min_depth")]
+    pub min_depth: u32,
+    /// Hard maximum of path vertices (≥ min_depth); paths are truncated there, which biases the
+    /// result by the energy of longer paths (negligible at the default). Default 256.
+    #[serde(default = "default_max_depth")]
+    pub max_depth: u32,
+}
+
+fn default_min_depth() -> u32 {
+    3
+}
+fn default_max_depth() -> u32 {
+    256
+}
+
+impl Default for RenderDef {
+    fn default() -> Self {
+        RenderDef {
+            min_depth: default_min_depth(),
+            max_depth: default_max_depth(),
+        }
+    }
+}

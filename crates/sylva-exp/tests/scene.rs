@@ -1,0 +1,193 @@
+//! Building scenes from experiments: one mesh per leaf-cloud object, instanced at every
+//! placement with its rotation, scale and height; the same seed gives the same scene.
+
+use glam::Vec3;
+
+fn build(yaml: &str) -> sylva_scene::Scene {
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::fs::write(
+        dir.path().join("trees.csv"),
+        "x,y,rotation,scale\n1,1,90,2\n12,3,0,1\n",
+    )
+    .expect("write");
+    std::fs::write(
+        dir.path().join("leaves.def"),
+        "0.1 0 0 0 0 0 1\n0.1 0 0 1 1 0 0\n",
+    )
+    .expect("write");
+    let file = dir.path().join("exp.yaml");
+    std::fs::write(&file, yaml).expect("write");
+    let exp = sylva_exp::load(&file).expect("valid");
+    exp.build_scene().expect("builds")
+}
+
+const BASE: &str = r#"
+seed: 4
+scene:
+  extent: [[0, 10], [0, 10]]
+  ground: {material: soil}
+  objects:
+    - name: crown
+      leaf_cloud:
+        shape: {sphere: {radius: 1}}
+        offset: [0, 0, 2]
+        leaf: {shape: disc, radius: 0.05}
+        count: 50
+        material: leaf
+      placement: {at: [[2, 3], [12, 4, 1.5]]}
+    - name: explicit
+      leaf_cloud: {file: leaves.def, offset: [0, 0, 1], material: leaf}
+      placement: {file: trees.csv}
+materials:
+  soil: {optics: {red: {reflectance: 0.1}}}
+  leaf: {optics: {red: {reflectance: 0.1, transmittance: 0.1}}}
+bands: {red: {direct_fraction: 1}}
+illumination: {sun: {zenith: 0}}
+sensors: {nadir: {orthographic: {resolution: 1}, spp: 1}}
+"#;
+
+#[test]
+fn objects_are_one_mesh_instanced_at_each_placement() {
+    let scene = build(BASE);
+    assert_eq!(scene.meshes.len(), 3, "ground, crown, explicit");
+    assert_eq!(scene.materials.len(), 2);
+    assert_eq!(scene.meshes[1].name, "crown");
+    assert_eq!(scene.meshes[1].triangles.len(), 50 * 10);
+    let crown: Vec<_> = scene.instances.iter().filter(|i| i.mesh == 1).collect();
+    assert_eq!(crown.len(), 2);
+    // [x, y] sits on the ground; [x, y, z] at z; x = 12 wraps into the periodic tile.
+    assert_eq!(
+        Vec3::from(crown[0].transform.translation),
+        Vec3::new(2.0, 3.0, 0.0)
+    );
+    assert_eq!(
+        Vec3::from(crown[1].transform.translation),
+        Vec3::new(2.0, 4.0, 1.5)
+    );
+    // The CSV tree: rotation 90° clockwise from north and scale 2: mesh +y (north) goes east.
+    let t = scene
+        .instances
+        .iter()
+        .find(|i| i.mesh == 2)
+        .expect("file tree");
+    let north = t.transform.transform_vector3(Vec3::Y);
+    assert!(
+        (north - Vec3::new(2.0, 0.0, 0.0)).length() < 1e-5,
+        "{north}"
+    );
+    assert_eq!(scene.instances.iter().filter(|i| i.mesh == 2).count(), 2);
+}
+
+#[test]
+fn the_same_seed_gives_the_same_scene_and_another_seed_another() {
+    let a = build(BASE).content_hash();
+    assert_eq!(a, build(BASE).content_hash());
+    let other = BASE.replace("seed: 4", "seed: 5");
+    assert_ne!(a, build(&other).content_hash());
+}
+
+#[test]
+fn generator_failures_name_the_object_and_its_line() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::fs::write(dir.path().join("bad.def"), "0.1 0 0 0 0 0 1\nnot numbers\n").expect("write");
+    let file = dir.path().join("exp.yaml");
+    std::fs::write(
+        &file,
+        BASE.replace(
+            "leaf_cloud: {file: leaves.def, offset: [0, 0, 1], material: leaf}\n      placement: {file: trees.csv}",
+            "leaf_cloud: {file: bad.def, material: leaf}\n      placement: {at: [[1, 1]]}",
+        ),
+    )
+    .expect("write");
+    let exp = sylva_exp::load(&file).expect("valid");
+    match exp.build_scene() {
+        Err(sylva_exp::Error::Generate { object, diagnostic }) => {
+            assert_eq!(object, "explicit");
+            assert_eq!(diagnostic.path, "scene.objects[1].leaf_cloud.file");
+            assert_eq!(diagnostic.line, 16);
+            assert!(
+                diagnostic.message.contains("bad.def:2"),
+                "{}",
+                diagnostic.message
+            );
+        }
+        other => panic!("expected a generator error, got {other:?}"),
+    }
+}
+
+/// A DEM of points on a 1 m grid over [0, 10]², height `h(x, y)`.
+fn dem_scene(boundary: &str, h: impl Fn(f64, f64) -> f64) -> sylva_exp::Result<sylva_scene::Scene> {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut pts = String::from("x y z\n");
+    for i in 0..=10 {
+        for j in 0..=10 {
+            let (x, y) = (i as f64, j as f64);
+            pts.push_str(&format!("{x} {y} {}\n", h(x, y)));
+        }
+    }
+    std::fs::write(dir.path().join("dem.xyz"), pts).expect("write");
+    let yaml = format!(
+        r#"
+scene:
+  extent: [[0, 10], [0, 10]]
+  boundary: {boundary}
+  ground: {{material: soil, dem: dem.xyz}}
+  objects:
+    - name: crown
+      leaf_cloud:
+        shape: {{sphere: {{radius: 1}}}}
+        offset: [0, 0, 2]
+        leaf: {{shape: disc, radius: 0.05}}
+        count: 10
+        material: soil
+      placement: {{at: [[4, 5], [6, 5, 9]]}}
+materials:
+  soil: {{optics: {{red: {{reflectance: 0.1}}}}}}
+bands: {{red: {{direct_fraction: 1}}}}
+illumination: {{sun: {{zenith: 0}}}}
+sensors: {{nadir: {{orthographic: {{resolution: 1}}, spp: 1}}}}
+"#
+    );
+    let file = dir.path().join("exp.yaml");
+    std::fs::write(&file, yaml).expect("write");
+    sylva_exp::load(&file).expect("valid").build_scene()
+}
+
+#[test]
+fn objects_stand_on_dem_terrain() {
+    let scene = dem_scene("open", |x, _| 0.2 * x).expect("builds");
+    let g = scene.ground_mesh.expect("terrain is the ground");
+    assert_eq!(scene.meshes[g as usize].triangles.len(), 2 * 10 * 10);
+    let crowns: Vec<_> = scene.instances.iter().filter(|i| i.mesh != g).collect();
+    // Snapped to the ground height 0.2 x at x = 4; an explicit z is kept.
+    assert!((crowns[0].transform.translation.z - 0.8).abs() < 1e-5);
+    assert_eq!(crowns[1].transform.translation.z, 9.0);
+    assert!((scene.ground_mean_height().expect("ground") - 1.0).abs() < 1e-5);
+}
+
+#[test]
+fn a_periodic_terrain_with_mismatched_edges_is_refused() {
+    match dem_scene("periodic", |x, _| 0.2 * x) {
+        Err(sylva_exp::Error::Generate { diagnostic, .. }) => {
+            assert_eq!(diagnostic.path, "scene.ground.dem");
+            assert_eq!(diagnostic.line, 5);
+            assert!(
+                diagnostic
+                    .message
+                    .contains("differ in height by up to 2.000 m"),
+                "{}",
+                diagnostic.message
+            );
+        }
+        other => panic!("expected a terrain error, got {other:?}"),
+    }
+    // Edges that match are fine.
+    let bump = |x: f64, y: f64| {
+        if (x - 5.0).abs() < 1.0 && (y - 5.0).abs() < 1.0 {
+            1.0
+        } else {
+            0.0
+        }
+    };
+    dem_scene("periodic", bump).expect("matching edges build");
+}
