@@ -1,1 +1,58 @@
-fn main() {}
+//! The `sylva` command line: thin glue over `sylva-exp` (experiments), `sylva-cpu` and `sylva-vk`
+//! (renderers) and `sylva-bench`. It parses arguments, picks the backend the user asked for,
+//! draws progress bars and prints errors as one paragraph; it owns no physics and no file format.
+
+mod backend;
+mod cli;
+mod commands;
+mod progress;
+
+use clap::Parser;
+
+fn main() {
+    install_panic_message();
+    let cli = cli::Cli::parse();
+    if let Err(err) = commands::dispatch(cli) {
+        eprintln!("error: {}", error_paragraph(&err));
+        std::process::exit(1);
+    }
+}
+
+/// The error and its causes as one paragraph (`a: b: c`), skipping causes already quoted.
+fn error_paragraph(err: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in err.chain() {
+        let text = cause.to_string();
+        if out.contains(&text) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&text);
+    }
+    out
+}
+
+/// Replaces the panic backtrace wall with a short internal-error message and exit status 101.
+fn install_panic_message() {
+    std::panic::set_hook(Box::new(|info| {
+        let place = info
+            .location()
+            .map(|l| format!("{}:{}", l.file(), l.line()))
+            .unwrap_or_else(|| "unknown place".into());
+        let what = info
+            .payload()
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| info.payload().downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "panic".into());
+        eprintln!(
+            "internal error: {what} (at {place})\nthis is a bug in sylva {}; please report it with the experiment file and this message",
+            env!("CARGO_PKG_VERSION")
+        );
+        if std::env::var_os("RUST_BACKTRACE").is_some() {
+            eprintln!("{}", std::backtrace::Backtrace::force_capture());
+        }
+    }));
+}

@@ -1,0 +1,125 @@
+//! Command-line arguments.
+
+use crate::backend::Backend;
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+const EXAMPLES: &str = "\
+Examples:
+  sylva run scenes/default.yaml                     generate and render, GPU if present
+  sylva run scenes/forest385.yaml --backend cpu --spp 64 --output out/f385
+  sylva generate scenes/oasis.yaml -o oasis.glb     build the scene once, print its statistics
+  sylva render scenes/oasis.yaml --scene oasis.glb  render a generated scene
+  sylva validate scenes/oasis.yaml                  check an experiment without running it
+  sylva devices                                     list Vulkan devices and what each lacks
+  sylva bench --trees 50000,300000                  the GPU performance sweep";
+
+/// Sylva: 3D vegetation scenes and what remote-sensing sensors see of them (BRF and thermal
+/// brightness-temperature images), path-traced with Vulkan ray tracing or on the CPU.
+#[derive(Parser, Debug)]
+#[command(name = "sylva", version, about, after_help = EXAMPLES)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Build the experiment's scene, write it as .glb and print its statistics.
+    #[command(
+        after_help = "Example:\n  sylva generate scenes/default.yaml -o out/default/scene.glb"
+    )]
+    Generate {
+        /// The experiment file (YAML).
+        experiment: PathBuf,
+        /// Scene file to write (default: OUTPUT/scene.glb of the experiment).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+    /// Render the experiment's sensors (generating the scene unless --scene is given).
+    #[command(
+        after_help = "Example:\n  sylva render scenes/default.yaml --scene out/default/scene.glb --backend cpu"
+    )]
+    Render {
+        /// The experiment file (YAML).
+        experiment: PathBuf,
+        /// A scene written by `sylva generate` to render instead of generating one.
+        #[arg(long)]
+        scene: Option<PathBuf>,
+        #[command(flatten)]
+        render: RenderArgs,
+    },
+    /// Generate the scene, then render it: the whole experiment.
+    #[command(
+        after_help = "Example:\n  sylva run scenes/default.yaml --spp 16 --output out/quick"
+    )]
+    Run {
+        /// The experiment file (YAML).
+        experiment: PathBuf,
+        #[command(flatten)]
+        render: RenderArgs,
+    },
+    /// Check an experiment file and report every problem with its line and key.
+    Validate {
+        /// The experiment file (YAML).
+        experiment: PathBuf,
+    },
+    /// List Vulkan devices and which ray-tracing extensions or features each lacks.
+    Devices,
+    /// Time the performance sweep (N instanced trees, 1000 × 1000 nadir, red + NIR).
+    #[command(
+        after_help = "Example:\n  sylva bench --trees 50000,100000,200000,300000 --backend vulkan,cpu --output bench.json"
+    )]
+    Bench {
+        /// Tree counts of the sweep, comma separated.
+        #[arg(long, value_delimiter = ',', default_values_t = vec![50_000usize, 100_000, 200_000, 300_000])]
+        trees: Vec<usize>,
+        /// Backends to time, comma separated (`vulkan`, `cpu`).
+        #[arg(long, value_delimiter = ',', default_values_t = vec!["vulkan".to_string(), "cpu".to_string()])]
+        backend: Vec<String>,
+        /// Samples per pixel.
+        #[arg(long, default_value_t = 16)]
+        spp: u32,
+        /// Samples per pixel on the CPU (default: --spp); rates are per sample, so a smaller CPU
+        /// count still gives a fair speed-up.
+        #[arg(long)]
+        cpu_spp: Option<u32>,
+        /// Image side in pixels.
+        #[arg(long, default_value_t = 1000)]
+        pixels: u32,
+        /// Vulkan device name or index.
+        #[arg(long)]
+        device: Option<String>,
+        /// Write the measurements as JSON here.
+        #[arg(long)]
+        output: Option<PathBuf>,
+        /// Add a thermal band (TIR, 8–14 µm) to red + NIR: the cost of a TIR band.
+        #[arg(long)]
+        tir: bool,
+    },
+}
+
+/// Options shared by `render` and `run`.
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// Which renderer.
+    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    pub backend: Backend,
+    /// Vulkan device: a name substring (`lavapipe`, `H100`) or an index from `sylva devices`.
+    #[arg(long)]
+    pub device: Option<String>,
+    /// Output folder (default: the experiment's `output`).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Samples per pixel for every sensor, instead of each sensor's `spp`.
+    #[arg(long)]
+    pub spp: Option<u32>,
+    /// CPU threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// No progress bar.
+    #[arg(short, long)]
+    pub quiet: bool,
+}

@@ -1,0 +1,272 @@
+//! One function per subcommand.
+
+use crate::backend;
+use crate::cli::{Cli, Command, RenderArgs};
+use crate::progress::Bar;
+use anyhow::Context;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use sylva_exp::{Experiment, RunInfo, RunOptions, RunReport};
+use sylva_render::Timing;
+use sylva_scene::{Scene, SceneStats};
+
+/// Runs the parsed command.
+pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Generate { experiment, output } => generate(&experiment, output),
+        Command::Render {
+            experiment,
+            scene,
+            render,
+        } => run(&experiment, scene.as_deref(), &render),
+        Command::Run { experiment, render } => run(&experiment, None, &render),
+        Command::Validate { experiment } => validate(&experiment),
+        Command::Devices => devices(),
+        Command::Bench {
+            trees,
+            backend,
+            spp,
+            cpu_spp,
+            pixels,
+            device,
+            output,
+            tir,
+        } => crate::commands::bench(
+            &trees,
+            &backend,
+            spp,
+            cpu_spp,
+            pixels,
+            device.as_deref(),
+            output.as_deref(),
+            tir,
+        ),
+    }
+}
+
+fn load(path: &Path) -> anyhow::Result<Experiment> {
+    sylva_exp::load(path).map_err(|e| anyhow::anyhow!("{e}"))
+}
+
+fn print_stats(stats: &SceneStats) {
+    println!(
+        "scene: {} unique meshes, {} instances, {} unique triangles, {} instanced triangles",
+        stats.meshes, stats.instances, stats.unique_triangles, stats.instanced_triangles
+    );
+    for m in &stats.materials {
+        println!(
+            "  material {:<12} area {:>12.2} m²  area index {:.4}",
+            m.material, m.area_m2, m.area_index
+        );
+    }
+}
+
+fn generate(path: &Path, output: Option<PathBuf>) -> anyhow::Result<()> {
+    let exp = load(path)?;
+    let t = Instant::now();
+    let scene = exp.build_scene().map_err(|e| anyhow::anyhow!("{e}"))?;
+    let generated = t.elapsed().as_secs_f64();
+    let file = output.unwrap_or_else(|| exp.output.join("scene.glb"));
+    if let Some(dir) = file.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    sylva_scene::glb::write(&scene, &file)
+        .with_context(|| format!("writing {}", file.display()))?;
+    print_stats(&scene.stats());
+    println!(
+        "generated in {generated:.2} s, written to {}",
+        file.display()
+    );
+    Ok(())
+}
+
+fn run(path: &Path, scene_file: Option<&Path>, args: &RenderArgs) -> anyhow::Result<()> {
+    let t = Instant::now();
+    let exp = load(path)?;
+    let mut info = RunInfo {
+        timings: vec![Timing {
+            stage: "load".into(),
+            seconds: t.elapsed().as_secs_f64(),
+        }],
+        backend_requested: Some(args.backend.name().into()),
+        spp_override: args.spp,
+        ..RunInfo::default()
+    };
+    let scene: Scene = match scene_file {
+        Some(f) => {
+            let t = Instant::now();
+            let s = sylva_scene::glb::read(f)
+                .with_context(|| format!("reading scene {}", f.display()))?;
+            info.timings.push(Timing {
+                stage: "read_scene".into(),
+                seconds: t.elapsed().as_secs_f64(),
+            });
+            info.scene_file = Some(f.to_path_buf());
+            s
+        }
+        None => {
+            let t = Instant::now();
+            let s = exp.build_scene().map_err(|e| anyhow::anyhow!("{e}"))?;
+            info.timings.push(Timing {
+                stage: "generate".into(),
+                seconds: t.elapsed().as_secs_f64(),
+            });
+            s
+        }
+    };
+    let mut chosen = backend::choose(args.backend, args.device.as_deref(), args.threads)?;
+    info.notes.append(&mut chosen.notes);
+    let bar = Bar::new(args.quiet);
+    let opts = RunOptions {
+        output: args.output.clone(),
+        spp: args.spp,
+        progress: &bar,
+        info,
+    };
+    let report: RunReport = sylva_exp::render_scene(&exp, &scene, chosen.renderer.as_mut(), &opts)
+        .map_err(|e| anyhow::anyhow!("{e}"))
+        .with_context(|| format!("rendering {}", exp.name))?;
+    println!(
+        "rendered {} on {} ({}) into {}",
+        exp.name,
+        chosen.renderer.backend(),
+        chosen.renderer.device(),
+        report.outputs.out_dir.display()
+    );
+    for row in &report.outputs.summary {
+        println!(
+            "  {:<16} vz {:>5.1} va {:>6.1}  {:<5} {:<3} {:>10.5} ± {:.5}",
+            row.sensor,
+            row.view_zenith,
+            row.view_azimuth,
+            row.band,
+            row.quantity.as_str(),
+            row.value,
+            row.stderr
+        );
+    }
+    if report.outputs.nodata > 0 {
+        println!(
+            "  {} no-data pixels (primary rays that saw the sky)",
+            report.outputs.nodata
+        );
+    }
+    Ok(())
+}
+
+fn validate(path: &Path) -> anyhow::Result<()> {
+    let exp = load(path)?;
+    let views: usize = exp.sensors.iter().map(|s| s.views.len()).sum();
+    println!(
+        "{}: ok ({} materials, {} objects, {} bands, {} sensors with {} views)",
+        path.display(),
+        exp.materials.len(),
+        exp.objects.len(),
+        exp.bands.len(),
+        exp.sensors.len(),
+        views
+    );
+    Ok(())
+}
+
+fn devices() -> anyhow::Result<()> {
+    let devices = sylva_vk::list_devices().map_err(|e| anyhow::anyhow!("{e}"))?;
+    if devices.is_empty() {
+        println!("no Vulkan devices");
+    }
+    for d in devices {
+        let status = if d.is_usable() {
+            "ray tracing: yes".to_string()
+        } else {
+            format!("lacks {}", d.missing.join(", "))
+        };
+        println!(
+            "{:>2}: {} [{:?}] {}",
+            d.index,
+            d.description(),
+            d.device_type,
+            status
+        );
+    }
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+fn bench(
+    trees: &[usize],
+    backends: &[String],
+    spp: u32,
+    cpu_spp: Option<u32>,
+    pixels: u32,
+    device: Option<&str>,
+    output: Option<&Path>,
+    tir: bool,
+) -> anyhow::Result<()> {
+    let bar = Bar::new(false);
+    let mut rows = Vec::new();
+    let mut renderers: Vec<BenchRenderer> = Vec::new();
+    for name in backends {
+        renderers.push(match name.as_str() {
+            "vulkan" => BenchRenderer::Vulkan(backend::vulkan(device)?),
+            "cpu" => BenchRenderer::Cpu(sylva_cpu::CpuRenderer::new(None)),
+            other => anyhow::bail!("unknown bench backend `{other}` (use vulkan, cpu)"),
+        });
+    }
+    for &n in trees {
+        let params = sylva_bench::ForestParams {
+            pixels,
+            spp,
+            thermal: tir,
+            ..sylva_bench::ForestParams::sweep(n)
+        };
+        let t = Instant::now();
+        let scene = sylva_bench::forest_scene(&params).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let generate_s = t.elapsed().as_secs_f64();
+        for renderer in renderers.iter_mut() {
+            let (p, r): (_, &mut dyn sylva_render::Renderer) = match renderer {
+                BenchRenderer::Cpu(c) => (
+                    sylva_bench::ForestParams {
+                        spp: cpu_spp.unwrap_or(spp),
+                        ..params
+                    },
+                    c,
+                ),
+                BenchRenderer::Vulkan(v) => (params, v),
+            };
+            let spec = sylva_bench::forest_spec(&p, &scene);
+            let mut m =
+                sylva_bench::measure(r, &scene, &spec, &bar).map_err(|e| anyhow::anyhow!("{e}"))?;
+            m.generate_s = generate_s;
+            if let BenchRenderer::Vulkan(v) = renderer {
+                if let Some(stats) = v.last_stats() {
+                    m.device_memory_peak_bytes = Some(stats.device_memory_peak_bytes);
+                    m.accel_bytes = Some(stats.blas_bytes + stats.tlas_bytes);
+                }
+            }
+            println!(
+                "{:>7} trees  {:<7} total {:>8.3} s  {}  {:.3e} samples/s  {:.3e} rays/s  device memory {}  BRF {:?}  (generate {:.2} s)",
+                n,
+                m.backend,
+                m.total_s,
+                m.stages.iter().map(|(s, v)| format!("{s} {v:.4}")).collect::<Vec<_>>().join(", "),
+                m.samples_per_s,
+                m.rays_per_s,
+                m.device_memory_peak_bytes.map_or("-".to_string(), |b| format!("{:.1} MiB", b as f64 / 1048576.0)),
+                m.image_brf,
+                generate_s
+            );
+            rows.push(m);
+        }
+    }
+    if let Some(out) = output {
+        let json = serde_json::to_vec_pretty(&rows)?;
+        sylva_exp::write_atomic(out, &json).map_err(|e| anyhow::anyhow!("{e}"))?;
+    }
+    Ok(())
+}
+
+/// A renderer of the benchmark, kept concrete so backend-specific statistics can be read.
+enum BenchRenderer {
+    Vulkan(sylva_vk::VulkanRenderer),
+    Cpu(sylva_cpu::CpuRenderer),
+}

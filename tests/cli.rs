@@ -1,0 +1,272 @@
+//! End-to-end tests of the `sylva` command line: the README's experiment, outputs, determinism,
+//! scene files, backend fallback and bad input.
+
+mod util;
+
+use std::path::Path;
+use util::*;
+
+fn ok(out: &std::process::Output) -> String {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success(),
+        "sylva failed: {stderr}\n{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn read(p: &Path) -> Vec<u8> {
+    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn help_lists_every_subcommand_with_examples() {
+    let text = ok(&sylva(&["--help"]));
+    for cmd in [
+        "generate",
+        "render",
+        "run",
+        "validate",
+        "devices",
+        "bench",
+        "Examples:",
+    ] {
+        assert!(text.contains(cmd), "--help lacks {cmd}:\n{text}");
+    }
+}
+
+#[test]
+fn the_default_experiment_runs_end_to_end_and_writes_every_output() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("out");
+    let text = ok(&sylva(&[
+        "run",
+        "scenes/default.yaml",
+        "--backend",
+        "cpu",
+        "--spp",
+        "2",
+        "-q",
+        "--output",
+        out.to_str().expect("utf-8"),
+    ]));
+    assert!(text.contains("rendered"), "{text}");
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .expect("output folder")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    for want in ["summary.csv", "run.json"] {
+        assert!(names.iter().any(|n| n == want), "no {want} in {names:?}");
+    }
+    assert!(
+        names.iter().any(|n| n.ends_with(".exr")),
+        "no EXR in {names:?}"
+    );
+    assert!(
+        names.iter().any(|n| n.ends_with(".png")),
+        "no PNG in {names:?}"
+    );
+    assert!(
+        !names.iter().any(|n| n.contains(".tmp")),
+        "temporary files left: {names:?}"
+    );
+    let run: serde_json::Value =
+        serde_json::from_slice(&read(&out.join("run.json"))).expect("run.json is JSON");
+    assert_eq!(run["backend"], "cpu", "{run}");
+    let summary = String::from_utf8(read(&out.join("summary.csv"))).expect("utf-8");
+    assert!(
+        summary.starts_with("sensor,view_zenith,view_azimuth,band,quantity,value,stderr"),
+        "{summary}"
+    );
+    assert!(
+        summary.contains(",bt,") && summary.contains(",brf,"),
+        "{summary}"
+    );
+}
+
+#[test]
+fn cpu_images_are_bit_identical_for_any_thread_count_and_run() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mut outputs = Vec::new();
+    for (i, threads) in ["1", "2", "2"].into_iter().enumerate() {
+        let out = dir.path().join(format!("t{i}"));
+        ok(&sylva(&[
+            "run",
+            "scenes/validation/periodic-tile.yaml",
+            "--backend",
+            "cpu",
+            "--spp",
+            "4",
+            "-q",
+            "--threads",
+            threads,
+            "--output",
+            out.to_str().expect("utf-8"),
+        ]));
+        outputs.push(out);
+    }
+    for name in ["nadir.exr", "oblique.exr", "summary.csv", "nadir.png"] {
+        let a = read(&outputs[0].join(name));
+        for o in &outputs[1..] {
+            assert!(a == read(&o.join(name)), "{name} differs between runs");
+        }
+    }
+}
+
+#[test]
+fn a_generated_scene_file_renders_the_same_as_the_generated_scene() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let glb = dir.path().join("scene.glb");
+    let text = ok(&sylva(&[
+        "generate",
+        "scenes/validation/periodic-tile.yaml",
+        "-o",
+        glb.to_str().expect("utf-8"),
+    ]));
+    assert!(text.contains("instances"), "{text}");
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    let common = ["--backend", "cpu", "--spp", "2", "-q"];
+    let mut render = vec![
+        "render",
+        "scenes/validation/periodic-tile.yaml",
+        "--scene",
+        glb.to_str().expect("utf-8"),
+    ];
+    render.extend(common);
+    render.extend(["--output", a.to_str().expect("utf-8")]);
+    ok(&sylva(&render));
+    let mut run = vec!["run", "scenes/validation/periodic-tile.yaml"];
+    run.extend(common);
+    run.extend(["--output", b.to_str().expect("utf-8")]);
+    ok(&sylva(&run));
+    assert!(read(&a.join("nadir.exr")) == read(&b.join("nadir.exr")));
+}
+
+#[test]
+fn auto_falls_back_to_the_cpu_and_says_so() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("o");
+    let res = std::process::Command::new(env!("CARGO_BIN_EXE_sylva"))
+        .args([
+            "run",
+            "scenes/validation/lambertian-plane.yaml",
+            "--spp",
+            "1",
+            "-q",
+            "--output",
+        ])
+        .arg(&out)
+        .current_dir(root())
+        .env("SYLVA_VK_FAULT", "no_device")
+        .output()
+        .expect("runs");
+    ok(&res);
+    let run: serde_json::Value =
+        serde_json::from_slice(&read(&out.join("run.json"))).expect("JSON");
+    assert_eq!(run["backend"], "cpu");
+    assert!(run.to_string().contains("rendered on cpu"), "{run}");
+}
+
+/// Runs `sylva validate` on `yaml` (written into a temporary folder) and returns stderr,
+/// asserting a non-zero exit without a panic.
+fn rejected(yaml: &str) -> String {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let file = dir.path().join("bad.yaml");
+    std::fs::write(&file, yaml).expect("write");
+    let out = sylva(&["validate", file.to_str().expect("utf-8")]);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!out.status.success(), "accepted:\n{yaml}");
+    assert!(
+        !stderr.contains("panicked") && !stderr.contains("internal error"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("bad.yaml:"),
+        "the error names no file: {stderr}"
+    );
+    stderr
+}
+
+const GOOD: &str = "\
+seed: 1
+scene:
+  extent: [[0, 10], [0, 10]]
+  ground: {material: soil}
+  objects:
+    - name: crowns
+      leaf_cloud:
+        shape: {sphere: {radius: 1}}
+        offset: [0, 0, 2]
+        leaf: {shape: square, size: 0.1, lad: spherical}
+        lai: 2
+        material: leaf
+      placement: {at: [[5, 5]]}
+materials:
+  soil: {optics: {red: {reflectance: 0.1}}}
+  leaf: {optics: {red: {reflectance: 0.1, transmittance: 0.05}}}
+bands:
+  red: {range_um: [0.6, 0.7], direct_fraction: 0.8}
+illumination:
+  sun: {zenith: 30, azimuth: 0}
+sensors:
+  nadir:
+    orthographic: {zenith: 0, azimuth: 0, resolution: 1}
+    spp: 4
+output: out
+";
+
+#[test]
+fn the_good_fixture_validates() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let file = dir.path().join("good.yaml");
+    std::fs::write(&file, GOOD).expect("write");
+    ok(&sylva(&["validate", file.to_str().expect("utf-8")]));
+}
+
+#[test]
+fn bad_input_names_the_file_line_and_field() {
+    let cases: &[(&str, &str, &str, &str)] = &[
+        (
+            "rho + tau > 1",
+            "transmittance: 0.05}",
+            "transmittance: 0.95}",
+            "materials.leaf.optics.red",
+        ),
+        (
+            "unknown material",
+            "material: leaf\n",
+            "material: bark\n",
+            "bark",
+        ),
+        ("zero spp", "spp: 4", "spp: 0", "spp"),
+        (
+            "missing file",
+            "placement: {at: [[5, 5]]}",
+            "placement: {file: nowhere.csv}",
+            "nowhere.csv",
+        ),
+        ("negative LAI", "lai: 2", "lai: -2", "lai"),
+        (
+            "NaN",
+            "reflectance: 0.1}}}\n  leaf",
+            "reflectance: .nan}}}\n  leaf",
+            "reflectance",
+        ),
+        ("unknown key", "spp: 4", "spp: 4\n    spf: 3", "spf"),
+        ("malformed YAML", "bands:\n", "bands: [\n", ""),
+    ];
+    for (what, from, to, field) in cases {
+        assert!(GOOD.contains(from), "{what}: fixture lacks {from:?}");
+        let stderr = rejected(&GOOD.replacen(from, to, 1));
+        assert!(
+            stderr.contains(field),
+            "{what}: error does not name {field:?}: {stderr}"
+        );
+        let has_line = stderr
+            .split("bad.yaml:")
+            .nth(1)
+            .is_some_and(|r| r.chars().next().is_some_and(|c| c.is_ascii_digit()));
+        assert!(has_line, "{what}: error names no line: {stderr}");
+    }
+}
