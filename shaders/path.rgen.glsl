@@ -32,6 +32,9 @@ layout(location = 1) rayPayloadEXT uint shadow_occluded;
 #define TRACE_ESCAPED 1u
 #define TRACE_LOST 2u
 
+// Rays traced by this invocation, as the CPU backend counts them: one per trace_prism or
+// occluded call (primary, continuation and shadow rays); the extra segments of a ray wrapped
+// through the prism's side faces are one ray, not several.
 uint g_rays = 0u;
 
 // trace(o, d) of PHYSICS_CHOICES.md: the closest hit inside the prism, wrapping through the side
@@ -39,6 +42,7 @@ uint g_rays = 0u;
 // (so the hit point is seg_origin + d * hit.t).
 uint trace_prism(vec3 o, vec3 d, Prism prism, bool periodic, out vec3 seg_origin) {
     seg_origin = o;
+    g_rays += 1u;
     if (periodic) {
         o = prism_wrap_point(prism, o);
     }
@@ -46,7 +50,6 @@ uint trace_prism(vec3 o, vec3 d, Prism prism, bool periodic, out vec3 seg_origin
         Exit e = prism_exit(prism, o, d);
         hit.hit = 0u;
         traceRayEXT(tlas, gl_RayFlagsOpaqueEXT, 0xff, 0, 0, 0, o, 0.0, d, e.t, 0);
-        g_rays += 1u;
         if (hit.hit != 0u) {
             seg_origin = o;
             return TRACE_HIT;
@@ -68,6 +71,7 @@ uint trace_prism(vec3 o, vec3 d, Prism prism, bool periodic, out vec3 seg_origin
 
 // occluded(o, s) of PHYSICS_CHOICES.md: the same loop with any-hit; escaping means not occluded.
 bool occluded(vec3 o, vec3 d, Prism prism, bool periodic) {
+    g_rays += 1u;
     if (periodic) {
         o = prism_wrap_point(prism, o);
     }
@@ -77,7 +81,6 @@ bool occluded(vec3 o, vec3 d, Prism prism, bool periodic) {
         Exit e = prism_exit(prism, o, d);
         shadow_occluded = 1u;
         traceRayEXT(tlas, flags, 0xff, 0, 0, 1, o, 0.0, d, e.t, 1);
-        g_rays += 1u;
         if (shadow_occluded != 0u) {
             return true;
         }

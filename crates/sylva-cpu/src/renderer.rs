@@ -19,9 +19,17 @@ pub const TILE: u32 = 8;
 ///
 /// Output is bit-identical for any thread count: each pixel's samples are summed in sample order
 /// in `f64` by one thread, and tiles are assembled in a fixed order.
+///
+/// The last acceleration structure built is kept, keyed by the scene's
+/// [`Scene::geometry_hash`]: rendering the same geometry again (a sweep over optics,
+/// temperatures, sun or views) skips the BVH build, and that render reports a `bvh_build` timing
+/// of exactly 0 s. [`CpuRenderer::accel_builds`] counts the builds.
 pub struct CpuRenderer {
     threads: usize,
     pool: Option<rayon::ThreadPool>,
+    /// The last BVH built and the geometry hash of its scene.
+    cached: Option<(String, Accel)>,
+    accel_builds: u64,
 }
 
 impl CpuRenderer {
@@ -35,7 +43,15 @@ impl CpuRenderer {
         CpuRenderer {
             threads,
             pool: None,
+            cached: None,
+            accel_builds: 0,
         }
+    }
+
+    /// How many times this renderer has built an acceleration structure (renders of a geometry
+    /// equal to the previous render's reuse it and do not count).
+    pub fn accel_builds(&self) -> u64 {
+        self.accel_builds
     }
 
     /// Worker threads used.
@@ -89,13 +105,25 @@ impl Renderer for CpuRenderer {
         progress: &dyn Progress,
     ) -> sylva_render::Result<Render> {
         let pass = Pass::new(scene, spec)?;
-        let pool = self.pool()?;
-        let t0 = Instant::now();
-        let traced = scene.traced_instances();
-        let accel = pool.install(|| Accel::build(&scene.meshes, &traced))?;
-        let bvh_s = t0.elapsed().as_secs_f64();
+        self.pool()?;
+        let key = scene.geometry_hash();
+        let mut bvh_s = 0.0;
+        if self.cached.as_ref().is_none_or(|(k, _)| *k != key) {
+            // Drop the old BVH first so that two are never held at once.
+            self.cached = None;
+            let t0 = Instant::now();
+            let traced = scene.traced_instances();
+            let pool = self.pool.as_ref().expect("created above");
+            let accel = pool.install(|| Accel::build(&scene.meshes, &traced))?;
+            // A build always reports a positive time, so that 0 s means "reused".
+            bvh_s = t0.elapsed().as_secs_f64().max(1e-9);
+            self.accel_builds += 1;
+            self.cached = Some((key, accel));
+        }
+        let pool = self.pool.as_ref().expect("created above");
+        let accel = &self.cached.as_ref().expect("built or reused above").1;
         let world = World {
-            accel: &accel,
+            accel,
             prism: pass.prism,
             periodic: pass.periodic,
         };
@@ -223,5 +251,137 @@ mod tests {
             CpuRenderer::new(Some(0)).threads(),
             CpuRenderer::new(None).threads()
         );
+    }
+
+    /// A 4 m tile: soil ground and one tilted square leaf above it.
+    fn small_scene(soil_r: f32, leaf_z: f32) -> Scene {
+        use glam::{Affine3A, Vec3};
+        use std::collections::BTreeMap;
+        use sylva_optics::surface::Optics;
+        use sylva_scene::{Boundary, Instance, Material, Mesh, Tile};
+        let mut s = Scene::new(Tile {
+            x: [0.0, 4.0],
+            y: [0.0, 4.0],
+            boundary: Boundary::Periodic,
+        });
+        let mat = |name: &str, r: f32, t: f32| Material {
+            name: name.into(),
+            optics: BTreeMap::from([(
+                "nir".to_string(),
+                Optics {
+                    reflectance: r,
+                    transmittance: t,
+                },
+            )]),
+            temperature: None,
+        };
+        let soil = s.add_material(mat("soil", soil_r, 0.0));
+        let leaf = s.add_material(mat("leaf", 0.45, 0.45));
+        s.add_flat_ground(0.0, soil);
+        let m = s.add_mesh(Mesh {
+            name: "leaf".into(),
+            positions: vec![
+                Vec3::new(-1.0, -1.0, -0.3),
+                Vec3::new(1.0, -1.0, -0.3),
+                Vec3::new(1.0, 1.0, 0.3),
+                Vec3::new(-1.0, 1.0, 0.3),
+            ],
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+            materials: vec![leaf, leaf],
+        });
+        s.instances.push(Instance {
+            mesh: m,
+            transform: Affine3A::from_translation(Vec3::new(2.0, 2.0, leaf_z)),
+        });
+        s
+    }
+
+    fn small_spec() -> RenderSpec {
+        use sylva_render::{Band, BandKind, Sensor, SensorKind, Sun, View};
+        RenderSpec {
+            bands: vec![Band {
+                name: "nir".into(),
+                range_um: Some([0.85, 1.0]),
+                kind: BandKind::Reflective {
+                    direct_fraction: 0.9,
+                },
+            }],
+            sun: Sun {
+                zenith_deg: 30.0,
+                azimuth_deg: 120.0,
+            },
+            sensors: vec![Sensor {
+                name: "nadir".into(),
+                kind: SensorKind::Orthographic {
+                    resolution_m: 0.5,
+                    footprint: None,
+                    z_ref: None,
+                },
+                views: vec![View {
+                    label: String::new(),
+                    zenith_deg: 0.0,
+                    azimuth_deg: 0.0,
+                    signed_zenith_deg: None,
+                }],
+                spp: 4,
+            }],
+            min_depth: 3,
+            max_depth: 64,
+            seed: 5,
+        }
+    }
+
+    fn bvh_seconds(r: &Render) -> f64 {
+        r.timings
+            .iter()
+            .find(|t| t.stage == "bvh_build")
+            .expect("a bvh_build timing")
+            .seconds
+    }
+
+    /// The BVH is built once per geometry: re-rendering the same geometry, with other optics or
+    /// another spec, reuses it (bvh_build 0 s) and gives the same images as a fresh renderer;
+    /// moving an instance builds it again.
+    #[test]
+    fn the_bvh_is_reused_while_the_geometry_is_unchanged() {
+        let progress = sylva_render::NoProgress;
+        let spec = small_spec();
+        let mut r = CpuRenderer::new(Some(2));
+        assert_eq!(r.accel_builds(), 0);
+        let a = r
+            .render(&small_scene(0.2, 1.0), &spec, &progress)
+            .expect("render");
+        assert_eq!(r.accel_builds(), 1);
+        assert!(bvh_seconds(&a) > 0.0);
+        let b = r
+            .render(&small_scene(0.2, 1.0), &spec, &progress)
+            .expect("render");
+        assert_eq!(r.accel_builds(), 1);
+        assert_eq!(bvh_seconds(&b), 0.0);
+        assert_eq!(a.views, b.views);
+        // Other optics: same geometry, reused, and the images of a fresh renderer.
+        let bright = small_scene(0.6, 1.0);
+        let c = r.render(&bright, &spec, &progress).expect("render");
+        assert_eq!(r.accel_builds(), 1);
+        assert_eq!(bvh_seconds(&c), 0.0);
+        assert_ne!(c.views, a.views);
+        let fresh = CpuRenderer::new(Some(1))
+            .render(&bright, &spec, &progress)
+            .expect("render");
+        assert_eq!(c.views, fresh.views);
+        // Another sun: reused too.
+        let mut other = spec.clone();
+        other.sun.zenith_deg = 50.0;
+        r.render(&bright, &other, &progress).expect("render");
+        assert_eq!(r.accel_builds(), 1);
+        // Moved geometry: rebuilt, and again equal to a fresh render.
+        let moved = small_scene(0.6, 1.5);
+        let d = r.render(&moved, &spec, &progress).expect("render");
+        assert_eq!(r.accel_builds(), 2);
+        assert!(bvh_seconds(&d) > 0.0);
+        let fresh = CpuRenderer::new(Some(1))
+            .render(&moved, &spec, &progress)
+            .expect("render");
+        assert_eq!(d.views, fresh.views);
     }
 }

@@ -266,6 +266,43 @@ impl Scene {
         }
         h.finalize().to_hex().to_string()
     }
+
+    /// A hash (BLAKE3, hex) of the geometry alone: the tile and boundary, the meshes (positions,
+    /// triangles and per-triangle material indices), the instances and the ground mesh, but not
+    /// the materials' optics or temperatures. Two scenes with the same geometry hash have the
+    /// same traced instances, so a renderer may reuse its acceleration structures between them
+    /// (a parameter sweep over optics, temperatures, sun or views). Lists are length-prefixed
+    /// as in [`Scene::content_hash`]; mesh names are left out.
+    pub fn geometry_hash(&self) -> String {
+        let mut h = blake3::Hasher::new();
+        h.update(b"sylva-geometry-v1");
+        let len = |h: &mut blake3::Hasher, n: usize| {
+            h.update(&(n as u64).to_le_bytes());
+        };
+        for v in self.tile.x.iter().chain(&self.tile.y) {
+            h.update(&v.to_le_bytes());
+        }
+        h.update(&[self.tile.boundary as u8]);
+        match self.ground_mesh {
+            Some(g) => h.update(&[1]).update(&g.to_le_bytes()),
+            None => h.update(&[0]),
+        };
+        len(&mut h, self.meshes.len());
+        for mesh in &self.meshes {
+            len(&mut h, mesh.positions.len());
+            h.update(bytemuck::cast_slice(&mesh.positions));
+            len(&mut h, mesh.triangles.len());
+            h.update(bytemuck::cast_slice(&mesh.triangles));
+            len(&mut h, mesh.materials.len());
+            h.update(bytemuck::cast_slice(&mesh.materials));
+        }
+        len(&mut h, self.instances.len());
+        for inst in &self.instances {
+            h.update(&inst.mesh.to_le_bytes());
+            h.update(bytemuck::cast_slice(&inst.transform.to_cols_array()));
+        }
+        h.finalize().to_hex().to_string()
+    }
 }
 
 #[cfg(test)]
@@ -539,5 +576,40 @@ mod tests {
         let mut named = s.clone();
         named.meshes[0].name = "other".into();
         assert_eq!(named.content_hash(), h);
+    }
+
+    #[test]
+    fn geometry_hash_ignores_materials_and_sees_every_geometric_difference() {
+        let s = cubes(Boundary::Periodic, &[(5.0, 5.0)]);
+        let g = s.geometry_hash();
+        assert_eq!(g, s.clone().geometry_hash());
+        assert_ne!(g, s.content_hash());
+        // Optics and temperatures change the content hash but not the geometry hash.
+        let mut m = s.clone();
+        m.materials[0].optics.get_mut("nir").unwrap().reflectance = 0.51;
+        m.materials[0].temperature = Some(crate::Temperature {
+            sunlit_k: 300.0,
+            shaded_k: 290.0,
+        });
+        assert_ne!(m.content_hash(), s.content_hash());
+        assert_eq!(m.geometry_hash(), g);
+        let differs = |f: &dyn Fn(&mut Scene)| {
+            let mut t = s.clone();
+            f(&mut t);
+            assert_ne!(t.geometry_hash(), g);
+        };
+        differs(&|t| t.meshes[0].positions[0].x = f32::from_bits(0.5f32.to_bits() + 1) - 1.0);
+        differs(&|t| t.meshes[0].materials[0] ^= 1);
+        differs(&|t| t.instances[1].transform.translation.z += 1e-3);
+        differs(&|t| t.tile.boundary = Boundary::Open);
+        differs(&|t| t.tile.x[1] += 1.0);
+        differs(&|t| t.ground_mesh = None);
+        differs(&|t| t.instances.swap(0, 1));
+        differs(&|t| {
+            t.instances.pop();
+        });
+        let mut named = s.clone();
+        named.meshes[0].name = "other".into();
+        assert_eq!(named.geometry_hash(), g);
     }
 }

@@ -148,8 +148,10 @@ fn main() {
             max_depth: 64,
             seed: 1,
         };
-        // Twice: the first render includes the driver's pipeline warm-up.
+        // Twice: the first render includes the driver's pipeline warm-up. Both rounds build the
+        // structures (the renderer would otherwise reuse them for the same geometry).
         for round in 0..2 {
+            r.forget_structures();
             let t = std::time::Instant::now();
             let out = r.render(&scene, &spec, &NoProgress).expect("render");
             let total = t.elapsed().as_secs_f64();

@@ -2,7 +2,7 @@
 //! blocks of rows and samples, and reads the per-pixel sums back.
 
 use crate::accel;
-use crate::buffer::{Buffer, BufferDesc};
+use crate::buffer::{Accel, Buffer, BufferDesc};
 use crate::device::{fault, Context, DeviceSelector};
 use crate::error::{Error, Result};
 use crate::pipeline::{RtPipeline, RAY_COUNTER_SLOTS};
@@ -42,21 +42,48 @@ pub struct RenderStats {
     pub tlas_instances: u64,
     /// Ray-tracing launches.
     pub launches: u64,
-    /// Rays traced (path segments, wraps and shadow rays each count one).
+    /// Rays traced, as in [`Render::rays`] and on the CPU backend: one per trace call of the
+    /// path loop (primary, continuation and shadow rays); the extra segments of a ray wrapped
+    /// through the periodic prism's side faces do not count.
     pub rays: u64,
+    /// Whether this render reused the previous render's acceleration structures (same
+    /// [`Scene::geometry_hash`]); its `blas_build` and `tlas_build` timings are then 0.
+    pub reused_structures: bool,
+}
+
+/// The device-side geometry of the last render, kept while the geometry stays the same.
+struct SceneCache {
+    /// [`Scene::geometry_hash`] of the scene these structures were built from.
+    key: String,
+    // Field order is drop order: the TLAS before the BLASes it references.
+    tlas: Accel,
+    /// Never read: kept alive because the TLAS references them by device address.
+    _blases: Vec<Option<Accel>>,
+    /// Per unique triangle: geometric normal and material index.
+    triangles: Buffer,
+    blas_bytes: u64,
+    blas_uncompacted_bytes: u64,
+    tlas_instances: u64,
 }
 
 /// The Vulkan ray-tracing renderer (PHYSICS.md on the GPU).
 ///
-/// Created once per device; every [`Renderer::render`] call builds the scene's structures,
-/// traces and frees them again, keeping only the pipelines.
+/// Created once per device. The pipelines (one per band count) and the last scene's device
+/// geometry (its BLASes, TLAS and triangle table) are kept between [`Renderer::render`] calls:
+/// a render whose scene has the same [`Scene::geometry_hash`] as the previous one (a sweep over
+/// optics, temperatures, sun or views) reuses them and re-uploads only the pass constants and
+/// the material table; any other geometry frees the old structures before building new ones.
+/// [`VulkanRenderer::accel_builds`] counts the builds.
 pub struct VulkanRenderer {
-    // Field order is drop order: the pipelines before the context that owns the device.
+    // Field order is drop order: the cached structures and the pipelines before the context
+    // that owns the device.
+    cache: Option<SceneCache>,
     /// One pipeline per band count (index n − 1), created when first needed.
     pipelines: Vec<Option<RtPipeline>>,
     ctx: Context,
     paths_per_launch: u64,
     stats: Option<RenderStats>,
+    accel_builds: u64,
 }
 
 impl VulkanRenderer {
@@ -78,10 +105,12 @@ impl VulkanRenderer {
             HARDWARE_PATHS_PER_LAUNCH
         };
         Ok(VulkanRenderer {
+            cache: None,
             pipelines,
             ctx,
             paths_per_launch,
             stats: None,
+            accel_builds: 0,
         })
     }
 
@@ -107,25 +136,33 @@ impl VulkanRenderer {
         self.stats.as_ref()
     }
 
-    fn render_impl(
-        &mut self,
-        scene: &Scene,
-        spec: &RenderSpec,
-        progress: &dyn Progress,
-    ) -> Result<Render> {
-        let pass = Pass::new(scene, spec)?;
-        let n = pass.n_bands;
-        if self.pipelines[n - 1].is_none() {
-            self.pipelines[n - 1] = Some(RtPipeline::new(&self.ctx, n as u32)?);
-        }
-        let pipeline = self.pipelines[n - 1].as_ref().expect("created above");
-        let ctx = &self.ctx;
-        ctx.reset_memory_peak();
-        let mut timings = Vec::new();
-        let mut stats = RenderStats::default();
+    /// How many times this renderer has built acceleration structures (BLASes and TLAS); a
+    /// render of the same geometry as the previous render reuses them and does not count.
+    pub fn accel_builds(&self) -> u64 {
+        self.accel_builds
+    }
 
-        // Upload: pass constants, materials, the triangle table and the geometry.
-        let t0 = Instant::now();
+    /// Frees the cached acceleration structures and triangle table now, so that the next
+    /// render builds them again (a benchmark timing the builds; giving device memory back
+    /// between sweeps).
+    pub fn forget_structures(&mut self) {
+        self.cache = None;
+    }
+
+    /// Makes `self.cache` hold the structures of `scene`'s geometry, building them unless the
+    /// cached ones have the same geometry hash; returns (BLAS, TLAS) build timings, 0 on reuse.
+    fn ensure_structures(&mut self, scene: &Scene) -> Result<(Timing, Timing, bool)> {
+        let key = scene.geometry_hash();
+        if self.cache.as_ref().is_some_and(|c| c.key == key) {
+            let zero = |stage: &str| Timing {
+                stage: stage.into(),
+                seconds: 0.0,
+            };
+            return Ok((zero("blas_build"), zero("tlas_build"), true));
+        }
+        // Free the old structures first, so that two scenes are never on the device at once.
+        self.cache = None;
+        let ctx = &self.ctx;
         let mut first_triangle = Vec::with_capacity(scene.meshes.len());
         let mut triangles: Vec<GpuTriangle> = Vec::new();
         for mesh in &scene.meshes {
@@ -142,6 +179,54 @@ impl VulkanRenderer {
                 });
             }
         }
+        let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
+        let tri_buf = ctx.upload_buffer("triangles", bytemuck::cast_slice(&triangles), storage)?;
+        let geometry = accel::upload_geometry(ctx, &scene.meshes)?;
+
+        let t0 = Instant::now();
+        let (blases, sizes) = accel::build_blases(ctx, &geometry)?;
+        // The structures hold their own copy of the geometry: the inputs can go.
+        drop(geometry);
+        // A build always reports a positive time, so that 0 s means "reused".
+        let mut blas_t = timing("blas_build", t0);
+        blas_t.seconds = blas_t.seconds.max(1e-9);
+
+        let t0 = Instant::now();
+        let traced = scene.traced_instances();
+        let (tlas, count) = accel::build_tlas(ctx, &traced, &blases, &first_triangle)?;
+        let mut tlas_t = timing("tlas_build", t0);
+        tlas_t.seconds = tlas_t.seconds.max(1e-9);
+        self.accel_builds += 1;
+        self.cache = Some(SceneCache {
+            key,
+            tlas,
+            _blases: blases,
+            triangles: tri_buf,
+            blas_bytes: sizes.compacted,
+            blas_uncompacted_bytes: sizes.uncompacted,
+            tlas_instances: count,
+        });
+        Ok((blas_t, tlas_t, false))
+    }
+
+    fn render_impl(
+        &mut self,
+        scene: &Scene,
+        spec: &RenderSpec,
+        progress: &dyn Progress,
+    ) -> Result<Render> {
+        let pass = Pass::new(scene, spec)?;
+        let n = pass.n_bands;
+        if self.pipelines[n - 1].is_none() {
+            self.pipelines[n - 1] = Some(RtPipeline::new(&self.ctx, n as u32)?);
+        }
+        self.ctx.reset_memory_peak();
+        let mut timings = Vec::new();
+        let mut stats = RenderStats::default();
+
+        // Upload: pass constants and materials (every render: they carry the optics and
+        // emission), then the triangle table and geometry unless the cached ones fit.
+        let t0 = Instant::now();
         let materials: Vec<GpuMaterial> = pass
             .materials
             .iter()
@@ -170,26 +255,33 @@ impl VulkanRenderer {
             _pad: 0,
         };
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
-        let pass_buf = ctx.upload_buffer("pass", bytemuck::bytes_of(&gpu_pass), storage)?;
-        let mat_buf = ctx.upload_buffer("materials", bytemuck::cast_slice(&materials), storage)?;
-        let tri_buf = ctx.upload_buffer("triangles", bytemuck::cast_slice(&triangles), storage)?;
-        let geometry = accel::upload_geometry(ctx, &scene.meshes)?;
-        timings.push(timing("upload", t0));
-
-        let t0 = Instant::now();
-        let (blases, sizes) = accel::build_blases(ctx, &geometry)?;
-        // The structures hold their own copy of the geometry: the inputs can go.
-        drop(geometry);
-        stats.blas_bytes = sizes.compacted;
-        stats.blas_uncompacted_bytes = sizes.uncompacted;
-        timings.push(timing("blas_build", t0));
-
-        let t0 = Instant::now();
-        let traced = scene.traced_instances();
-        let (tlas, count) = accel::build_tlas(ctx, &traced, &blases, &first_triangle)?;
-        stats.tlas_bytes = tlas.buffer.size;
-        stats.tlas_instances = count;
-        timings.push(timing("tlas_build", t0));
+        let pass_buf = self
+            .ctx
+            .upload_buffer("pass", bytemuck::bytes_of(&gpu_pass), storage)?;
+        let mat_buf =
+            self.ctx
+                .upload_buffer("materials", bytemuck::cast_slice(&materials), storage)?;
+        let upload_t0 = t0.elapsed().as_secs_f64();
+        let t1 = Instant::now();
+        let (blas_t, tlas_t, reused) = self.ensure_structures(scene)?;
+        // The structure builds are timed on their own; the rest of ensure_structures is upload.
+        let upload_s =
+            upload_t0 + (t1.elapsed().as_secs_f64() - blas_t.seconds - tlas_t.seconds).max(0.0);
+        timings.push(Timing {
+            stage: "upload".into(),
+            seconds: upload_s,
+        });
+        timings.push(blas_t);
+        timings.push(tlas_t);
+        let cache = self.cache.as_ref().expect("ensure_structures filled it");
+        stats.reused_structures = reused;
+        stats.blas_bytes = cache.blas_bytes;
+        stats.blas_uncompacted_bytes = cache.blas_uncompacted_bytes;
+        stats.tlas_bytes = cache.tlas.buffer.size;
+        stats.tlas_instances = cache.tlas_instances;
+        let (tlas, tri_buf) = (&cache.tlas, &cache.triangles);
+        let pipeline = self.pipelines[n - 1].as_ref().expect("created above");
+        let ctx = &self.ctx;
 
         // Image buffers, sized for the largest view.
         let max_pixels = pass
@@ -214,7 +306,7 @@ impl VulkanRenderer {
         ))?;
         pipeline.write_descriptors(
             tlas.raw,
-            [&pass_buf, &mat_buf, &tri_buf, &sums, &nodata, &rays],
+            [&pass_buf, &mat_buf, tri_buf, &sums, &nodata, &rays],
         );
         stats.device_memory_trace_bytes = ctx.memory().device;
 
@@ -330,9 +422,7 @@ impl VulkanRenderer {
         stats.device_memory_peak_bytes = ctx.memory().device_peak;
         stats.rays = total_rays;
         stats.timings = timings.clone();
-        drop((
-            readback, rays, nodata, sums, tlas, blases, tri_buf, mat_buf, pass_buf,
-        ));
+        drop((readback, rays, nodata, sums, mat_buf, pass_buf));
         self.stats = Some(stats);
         Ok(Render {
             backend: "vulkan".into(),
@@ -542,6 +632,11 @@ impl Renderer for VulkanRenderer {
         spec: &RenderSpec,
         progress: &dyn Progress,
     ) -> sylva_render::Result<Render> {
-        self.render_impl(scene, spec, progress).map_err(Into::into)
+        let out = self.render_impl(scene, spec, progress);
+        if out.is_err() {
+            // After a failed render (a lost device, say) nothing on the device is trusted.
+            self.cache = None;
+        }
+        out.map_err(Into::into)
     }
 }

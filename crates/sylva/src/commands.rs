@@ -207,7 +207,7 @@ fn bench(
     let mut renderers: Vec<BenchRenderer> = Vec::new();
     for name in backends {
         renderers.push(match name.as_str() {
-            "vulkan" => BenchRenderer::Vulkan(backend::vulkan(device)?),
+            "vulkan" => BenchRenderer::Vulkan(Box::new(backend::vulkan(device)?)),
             "cpu" => BenchRenderer::Cpu(sylva_cpu::CpuRenderer::new(None)),
             other => anyhow::bail!("unknown bench backend `{other}` (use vulkan, cpu)"),
         });
@@ -231,7 +231,7 @@ fn bench(
                     },
                     c,
                 ),
-                BenchRenderer::Vulkan(v) => (params, v),
+                BenchRenderer::Vulkan(v) => (params, v.as_mut()),
             };
             let spec = sylva_bench::forest_spec(&p, &scene);
             let mut m =
@@ -267,6 +267,6 @@ fn bench(
 
 /// A renderer of the benchmark, kept concrete so backend-specific statistics can be read.
 enum BenchRenderer {
-    Vulkan(sylva_vk::VulkanRenderer),
+    Vulkan(Box<sylva_vk::VulkanRenderer>),
     Cpu(sylva_cpu::CpuRenderer),
 }

@@ -1,0 +1,575 @@
+//! Running a sweep (or one shard of it) with the renderer the caller passes in, and the files a
+//! run writes: `STEM.csv`, `STEM.parquet` and, last, `STEM.done.json`, where STEM is `sweep` for
+//! a whole sweep and `shard-I-of-N` for a shard.
+
+use crate::error::{Error, Result};
+use crate::progress::SweepProgress;
+use crate::sweep::{Shard, Sweep};
+use crate::table::{Row, Table, META_POINTS, META_SHARD, META_SWEEP_HASH};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use sylva_exp::schema::SceneDef;
+use sylva_exp::{write_atomic, Experiment, Object, Quantity, RunInfo, SummaryRow};
+use sylva_optics::thermal::{band_centre_temperature, planck_dt, PlanckTable};
+use sylva_render::{BandKind, NoProgress, Progress, Render, Renderer, Timing};
+use sylva_scene::{Scene, Tile};
+
+/// Timing stages by which a renderer reports building an acceleration structure. A render
+/// counts as an acceleration build when it reports a non-zero time for any of them; renderers
+/// that reuse their structures report 0 s (the CPU renderer's `bvh_build`).
+pub const ACCEL_STAGES: [&str; 4] = ["bvh_build", "blas_build", "tlas_build", "accel_build"];
+
+/// Options of [`run_sweep`].
+pub struct SweepOptions<'a> {
+    /// Output folder of the table (and per-point images); `None` means the experiment's
+    /// `output`.
+    pub output: Option<PathBuf>,
+    /// Run only this shard; `None` runs every point.
+    pub shard: Option<Shard>,
+    /// Samples per pixel for every sensor of every point instead of each sensor's `spp`.
+    pub spp: Option<u32>,
+    /// Write every point's images and outputs (in `points/point-NNNNNN/`); `None` means the
+    /// sweep's `images:` (default false).
+    pub images: Option<bool>,
+    /// Skip the run when its done file says it finished with the same sweep hash (default true).
+    pub resume: bool,
+    /// Receives points done.
+    pub progress: &'a dyn SweepProgress,
+    /// Receives each render's progress.
+    pub render_progress: &'a dyn Progress,
+    /// What per-point `run.json` files carry (with images on).
+    pub info: RunInfo,
+}
+
+impl Default for SweepOptions<'static> {
+    fn default() -> Self {
+        SweepOptions {
+            output: None,
+            shard: None,
+            spp: None,
+            images: None,
+            resume: true,
+            progress: &crate::progress::NoSweepProgress,
+            render_progress: &NoProgress,
+            info: RunInfo::default(),
+        }
+    }
+}
+
+/// What a run did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepReport {
+    /// The output folder.
+    pub out_dir: PathBuf,
+    /// The shard run, if any.
+    pub shard: Option<Shard>,
+    /// True when the run found its done file with the same sweep hash and skipped (resume);
+    /// the table is then the one read back from its CSV.
+    pub skipped: bool,
+    /// The points of this run.
+    pub points: Range<usize>,
+    /// The table of those points.
+    pub table: Table,
+    /// The files written, in writing order (done file last); empty when skipped.
+    pub files: Vec<PathBuf>,
+    /// Scenes built (a point whose geometry equals the previous point's reuses the scene).
+    pub scene_builds: usize,
+    /// Renders that built an acceleration structure (see [`ACCEL_STAGES`]).
+    pub accel_builds: usize,
+    /// Renders done.
+    pub renders: usize,
+    /// Rays traced over all renders.
+    pub rays: u64,
+    /// Seconds per stage: `generate` (scene builds), `render`, `outputs` (summaries, images),
+    /// `write_table`, then the renderer's own stages summed over points.
+    pub timings: Vec<Timing>,
+    /// The sweep hash the files carry: the sweep's content and the `--spp` override.
+    pub sweep_hash: String,
+}
+
+/// The done file of a run, written last: its presence means the table files are complete.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DoneFile {
+    /// Sylva's version.
+    pub sylva_version: String,
+    /// The sweep file.
+    pub experiment: String,
+    /// The sweep hash ([`SweepReport::sweep_hash`]).
+    pub sweep_hash: String,
+    /// The shard index (0-based), or `None` for a whole sweep or a merge.
+    pub shard: Option<usize>,
+    /// Number of shards (1 for a whole sweep or a merge).
+    pub shards: usize,
+    /// Points of the whole sweep.
+    pub points_total: usize,
+    /// The points of this file, as half-open ranges `[start, end)`.
+    pub points: Vec<[usize; 2]>,
+    /// Parameter names.
+    pub parameters: Vec<String>,
+    /// Rows of the table.
+    pub rows: usize,
+    /// The table files, relative to the done file's folder.
+    pub files: Vec<String>,
+    /// The `--spp` override, if any.
+    pub spp_override: Option<u32>,
+    /// Scenes built.
+    pub scene_builds: usize,
+    /// Renders that built an acceleration structure.
+    pub accel_builds: usize,
+    /// Backend used (`cpu`, `vulkan`), or `merge`.
+    pub backend: String,
+    /// Device.
+    pub device: String,
+    /// Wall-clock seconds of the run.
+    pub seconds: f64,
+}
+
+/// File stem of a run's outputs: `sweep`, or `shard-I-of-N`.
+pub fn stem(shard: Option<Shard>) -> String {
+    shard.map_or_else(|| "sweep".to_string(), |s| s.stem())
+}
+
+/// The sweep hash that a run's files carry: the sweep's [`Sweep::hash`] and the `--spp`
+/// override (which changes the numbers).
+pub fn sweep_hash(sweep: &Sweep, spp: Option<u32>) -> String {
+    let mut h = blake3::Hasher::new();
+    h.update(sweep.hash.as_bytes());
+    match spp {
+        Some(n) => h.update(&[1]).update(&n.to_le_bytes()),
+        None => h.update(&[0]),
+    };
+    h.finalize().to_hex().to_string()
+}
+
+/// Reads a done file.
+///
+/// # Errors
+/// [`Error::Io`] when it cannot be read, [`Error::Table`] when it is not a done file.
+pub fn read_done(path: &Path) -> Result<DoneFile> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    serde_json::from_str(&text).map_err(|e| Error::Table {
+        path: path.to_path_buf(),
+        message: format!("not a sweep done file: {e}"),
+    })
+}
+
+/// Writes the table as `STEM.csv` and `STEM.parquet` and then `STEM.done.json`, each
+/// atomically; returns the three paths.
+pub(crate) fn write_table_files(
+    dir: &Path,
+    stem: &str,
+    table: &Table,
+    done: &DoneFile,
+) -> Result<Vec<PathBuf>> {
+    let csv = dir.join(format!("{stem}.csv"));
+    write_atomic(&csv, table.to_csv().as_bytes())?;
+    let pq = dir.join(format!("{stem}.parquet"));
+    let mut meta = vec![
+        (META_SWEEP_HASH.to_string(), done.sweep_hash.clone()),
+        (META_POINTS.to_string(), done.points_total.to_string()),
+    ];
+    if let Some(i) = done.shard {
+        meta.push((META_SHARD.to_string(), format!("{i}/{}", done.shards)));
+    }
+    write_atomic(&pq, &table.to_parquet(&meta, &pq)?)?;
+    let done_path = dir.join(format!("{stem}.done.json"));
+    let mut json = serde_json::to_string_pretty(done).map_err(|e| Error::Table {
+        path: done_path.clone(),
+        message: e.to_string(),
+    })?;
+    json.push('\n');
+    write_atomic(&done_path, json.as_bytes())?;
+    Ok(vec![csv, pq, done_path])
+}
+
+/// What the scene of a point depends on: equal keys give equal scenes (up to materials).
+#[derive(Clone, Debug, PartialEq)]
+struct GeometryKey {
+    scene: SceneDef,
+    seed: u64,
+    tile: Tile,
+    objects: Vec<Object>,
+    dem: Option<PathBuf>,
+    ground: Option<u32>,
+}
+
+impl GeometryKey {
+    fn of(exp: &Experiment) -> GeometryKey {
+        GeometryKey {
+            scene: exp.source.scene.clone(),
+            seed: exp.seed,
+            tile: exp.tile,
+            objects: exp.objects.clone(),
+            dem: exp.dem.clone(),
+            ground: exp.ground,
+        }
+    }
+}
+
+/// Gives `scene` (built for an experiment of the same geometry) the materials of `exp`, exactly
+/// as [`Experiment::build_scene`] would.
+fn set_materials(scene: &mut Scene, exp: &Experiment) -> std::result::Result<(), sylva_exp::Error> {
+    let mut fresh = Scene::new(exp.tile);
+    for m in &exp.materials {
+        m.validate()
+            .map_err(|e| sylva_exp::Error::Scene(sylva_scene::Error::Invalid(e)))?;
+        fresh.add_material(m.clone());
+    }
+    scene.materials = fresh.materials;
+    Ok(())
+}
+
+/// The rows of `summary.csv` for `render` of `exp`: the numbers [`sylva_exp::write_outputs`]
+/// writes (BRF = π × image-mean radiance; BT by the inverse band-mean Planck function of the
+/// image-mean radiance with its delta-method standard error; band-centre BT; directional
+/// anisotropy over principal-plane sweeps), computed without writing any file. A test checks it
+/// against `write_outputs` row for row.
+pub fn summary_rows(exp: &Experiment, render: &Render) -> Vec<SummaryRow> {
+    summary_rows_cached(exp, render, &mut PlanckCache::default())
+}
+
+/// Planck tables by band range, kept across the points of a sweep (building one takes
+/// milliseconds, as long as a small render).
+#[derive(Default)]
+pub(crate) struct PlanckCache(Vec<([u64; 2], PlanckTable)>);
+
+impl PlanckCache {
+    fn get(&mut self, r: [f64; 2]) -> PlanckTable {
+        let key = [r[0].to_bits(), r[1].to_bits()];
+        if let Some((_, t)) = self.0.iter().find(|(k, _)| *k == key) {
+            return t.clone();
+        }
+        let t = PlanckTable::new(r);
+        self.0.push((key, t.clone()));
+        t
+    }
+}
+
+pub(crate) fn summary_rows_cached(
+    exp: &Experiment,
+    render: &Render,
+    cache: &mut PlanckCache,
+) -> Vec<SummaryRow> {
+    let tables: Vec<Option<PlanckTable>> = exp
+        .bands
+        .iter()
+        .map(|b| match (&b.kind, b.range_um) {
+            (BandKind::Thermal { .. }, Some(r)) => Some(cache.get(r)),
+            _ => None,
+        })
+        .collect();
+    let mut summary = Vec::new();
+    let mut vi = 0usize;
+    for sensor in &exp.sensors {
+        let n_views = sensor
+            .views
+            .len()
+            .min(render.views.len().saturating_sub(vi));
+        let views = &render.views[vi..vi + n_views];
+        vi += n_views;
+        let first_row = summary.len();
+        for v in views {
+            for (b, img) in v.bands.iter().enumerate().take(exp.bands.len()) {
+                let (m, e) = img.image_mean();
+                let row = |quantity, value, stderr| SummaryRow {
+                    sensor: sensor.name.clone(),
+                    label: v.view.label.clone(),
+                    signed_zenith: v.view.signed_zenith_deg,
+                    view_zenith: v.view.zenith_deg,
+                    view_azimuth: v.view.azimuth_deg,
+                    band: exp.bands[b].name.clone(),
+                    quantity,
+                    value,
+                    stderr,
+                };
+                match &tables[b] {
+                    None => summary.push(row(
+                        Quantity::Brf,
+                        std::f64::consts::PI * m,
+                        std::f64::consts::PI * e,
+                    )),
+                    Some(t) => {
+                        let bt = t.temperature(m);
+                        let se = if m > 0.0 {
+                            t.temperature_stderr(m, e)
+                        } else {
+                            f64::NAN
+                        };
+                        summary.push(row(Quantity::Bt, bt, se));
+                        if exp.band_centre.get(b).copied().unwrap_or(false) {
+                            let tc = band_centre_temperature(t.range_um(), m);
+                            let lc = 0.5 * (t.range_um()[0] + t.range_um()[1]);
+                            summary.push(row(Quantity::BtBandCentre, tc, e / planck_dt(lc, tc)));
+                        }
+                    }
+                }
+            }
+        }
+        // Directional anisotropy of thermal bands over a principal-plane sweep.
+        if views.len() > 1 && views.iter().all(|v| v.view.signed_zenith_deg.is_some()) {
+            for (b, t) in tables.iter().enumerate() {
+                if t.is_none() {
+                    continue;
+                }
+                let name = &exp.bands[b].name;
+                let bt_rows: Vec<SummaryRow> = summary[first_row..]
+                    .iter()
+                    .filter(|r| r.quantity == Quantity::Bt && r.band == *name)
+                    .cloned()
+                    .collect();
+                let n = bt_rows.len() as f64;
+                let mean = bt_rows.iter().map(|r| r.value).sum::<f64>() / n;
+                let sum_var: f64 = bt_rows.iter().map(|r| r.stderr * r.stderr).sum();
+                for r in bt_rows {
+                    let var = r.stderr * r.stderr * (1.0 - 2.0 / n) + sum_var / (n * n);
+                    summary.push(SummaryRow {
+                        quantity: Quantity::Da,
+                        value: r.value - mean,
+                        stderr: var.max(0.0).sqrt(),
+                        ..r
+                    });
+                }
+            }
+        }
+    }
+    summary
+}
+
+/// The table rows of point `point` with parameter `values` from its summary rows.
+pub fn table_rows(point: usize, values: &[f64], summary: &[SummaryRow]) -> Vec<Row> {
+    summary
+        .iter()
+        .map(|r| Row {
+            point: point as u64,
+            values: values.to_vec(),
+            sensor: r.sensor.clone(),
+            view_zenith: r.view_zenith,
+            view_azimuth: r.view_azimuth,
+            band: r.band.clone(),
+            quantity: r.quantity.as_str().to_string(),
+            value: r.value,
+            stderr: r.stderr,
+        })
+        .collect()
+}
+
+/// The folder of point `k`'s images and outputs (with images on): `points/point-NNNNNN`.
+pub fn point_dir(out_dir: &Path, k: usize) -> PathBuf {
+    out_dir.join("points").join(format!("point-{k:06}"))
+}
+
+/// Runs every point of `sweep` (or of `opts.shard`) with `renderer` and writes the table.
+///
+/// Points run in order; the scene is built only when a point's geometry (its `scene:` keys and
+/// seed) differs from the previous point's, else the previous scene is reused with the point's
+/// materials; the renderer may then reuse its acceleration structures too (the CPU renderer
+/// does, keyed by [`Scene::geometry_hash`]). Each point renders with the experiment's seed, so
+/// its rows are exactly those of a plain run of [`Sweep::point_yaml`].
+///
+/// With `opts.resume`, a run whose done file exists with the same sweep hash, shard and table
+/// files is skipped (its table is read back). Otherwise any old done file is removed first, and
+/// the new one is written after the CSV and Parquet tables, so that a killed run leaves no done
+/// file and reruns in full.
+///
+/// # Errors
+/// [`Error::Point`] when a point fails to build or render (naming the point and its values);
+/// [`Error::Io`] / [`Error::Table`] when a file cannot be written; output errors of
+/// [`sylva_exp::write_outputs`] with images on.
+pub fn run_sweep(
+    sweep: &Sweep,
+    renderer: &mut dyn Renderer,
+    opts: &SweepOptions<'_>,
+) -> Result<SweepReport> {
+    let started = Instant::now();
+    let out_dir = opts
+        .output
+        .clone()
+        .unwrap_or_else(|| sweep.base.output.clone());
+    let stem = stem(opts.shard);
+    let points = opts.shard.map_or(0..sweep.len(), |s| s.points(sweep.len()));
+    let hash = sweep_hash(sweep, opts.spp);
+    let done_path = out_dir.join(format!("{stem}.done.json"));
+    let csv_path = out_dir.join(format!("{stem}.csv"));
+    let pq_path = out_dir.join(format!("{stem}.parquet"));
+    let mut report = SweepReport {
+        out_dir: out_dir.clone(),
+        shard: opts.shard,
+        skipped: false,
+        points: points.clone(),
+        table: Table {
+            parameters: sweep
+                .parameter_names()
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
+            rows: Vec::new(),
+        },
+        files: Vec::new(),
+        scene_builds: 0,
+        accel_builds: 0,
+        renders: 0,
+        rays: 0,
+        timings: Vec::new(),
+        sweep_hash: hash.clone(),
+    };
+
+    // Resume: a finished run of the same sweep is skipped.
+    if opts.resume {
+        if let Ok(done) = read_done(&done_path) {
+            let same = done.sweep_hash == hash
+                && done.shard == opts.shard.map(|s| s.index)
+                && done.shards == opts.shard.map_or(1, |s| s.count);
+            if same && pq_path.is_file() {
+                if let Ok(text) = std::fs::read_to_string(&csv_path) {
+                    if let Ok(table) = Table::from_csv(&text, &csv_path) {
+                        report.skipped = true;
+                        report.table = table;
+                        report.scene_builds = 0;
+                        return Ok(report);
+                    }
+                }
+            }
+        }
+    }
+    std::fs::create_dir_all(&out_dir).map_err(|source| Error::Io {
+        path: out_dir.clone(),
+        source,
+    })?;
+    match std::fs::remove_file(&done_path) {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(source) => {
+            return Err(Error::Io {
+                path: done_path,
+                source,
+            })
+        }
+    }
+
+    let images = opts.images.unwrap_or(sweep.images);
+    let n = points.len();
+    opts.progress.start(n);
+    let mut scene: Option<(GeometryKey, Scene)> = None;
+    let mut planck = PlanckCache::default();
+    let (mut t_generate, mut t_render, mut t_outputs) = (0.0f64, 0.0f64, 0.0f64);
+    let mut stages: BTreeMap<String, f64> = BTreeMap::new();
+    let mut stage_order: Vec<String> = Vec::new();
+    let (mut backend, mut device) = (renderer.backend().to_string(), String::new());
+    for (done, k) in points.clone().enumerate() {
+        let exp = sweep.experiment(k)?;
+        let key = GeometryKey::of(&exp);
+        let t = Instant::now();
+        match scene.as_mut() {
+            Some((old, s)) if *old == key => {
+                set_materials(s, &exp).map_err(|e| sweep.point_error(k, e))?;
+            }
+            _ => {
+                // Free the old scene before building the new one.
+                drop(scene.take());
+                let s = exp.build_scene().map_err(|e| sweep.point_error(k, e))?;
+                report.scene_builds += 1;
+                scene = Some((key, s));
+            }
+        }
+        t_generate += t.elapsed().as_secs_f64();
+        let s = &scene.as_ref().expect("built or reused above").1;
+
+        let spec = exp.render_spec(opts.spp);
+        let t = Instant::now();
+        let render = renderer
+            .render(s, &spec, opts.render_progress)
+            .map_err(|e| sweep.point_error(k, sylva_exp::Error::Render(e)))?;
+        t_render += t.elapsed().as_secs_f64();
+        report.renders += 1;
+        report.rays += render.rays;
+        if render
+            .timings
+            .iter()
+            .any(|t| ACCEL_STAGES.contains(&t.stage.as_str()) && t.seconds > 0.0)
+        {
+            report.accel_builds += 1;
+        }
+        for tm in &render.timings {
+            if !stages.contains_key(&tm.stage) {
+                stage_order.push(tm.stage.clone());
+            }
+            *stages.entry(tm.stage.clone()).or_insert(0.0) += tm.seconds;
+        }
+        backend = render.backend.clone();
+        device = render.device.clone();
+
+        let t = Instant::now();
+        let summary = if images {
+            let mut info = opts.info.clone();
+            if info.spp_override.is_none() {
+                info.spp_override = opts.spp;
+            }
+            info.notes.push(format!(
+                "sweep point {k} of {}: {}",
+                sweep.len(),
+                sweep.describe(k)
+            ));
+            sylva_exp::write_outputs(
+                &exp,
+                &s.content_hash(),
+                &render,
+                &point_dir(&out_dir, k),
+                &info,
+            )
+            .map_err(|e| sweep.point_error(k, e))?
+            .summary
+        } else {
+            summary_rows_cached(&exp, &render, &mut planck)
+        };
+        report
+            .table
+            .rows
+            .extend(table_rows(k, &sweep.points[k].values, &summary));
+        t_outputs += t.elapsed().as_secs_f64();
+        opts.progress.point_done(done + 1, n, started.elapsed());
+    }
+    opts.progress.finish();
+
+    let t = Instant::now();
+    let done = DoneFile {
+        sylva_version: env!("CARGO_PKG_VERSION").to_string(),
+        experiment: sweep.file.display().to_string(),
+        sweep_hash: hash,
+        shard: opts.shard.map(|s| s.index),
+        shards: opts.shard.map_or(1, |s| s.count),
+        points_total: sweep.len(),
+        points: vec![[points.start, points.end]],
+        parameters: report.table.parameters.clone(),
+        rows: report.table.rows.len(),
+        files: vec![format!("{stem}.csv"), format!("{stem}.parquet")],
+        spp_override: opts.spp,
+        scene_builds: report.scene_builds,
+        accel_builds: report.accel_builds,
+        backend,
+        device,
+        seconds: started.elapsed().as_secs_f64(),
+    };
+    report.files = write_table_files(&out_dir, &stem, &report.table, &done)?;
+    let t_write = t.elapsed().as_secs_f64();
+    let timing = |stage: &str, seconds| Timing {
+        stage: stage.to_string(),
+        seconds,
+    };
+    report.timings = vec![
+        timing("generate", t_generate),
+        timing("render", t_render),
+        timing("outputs", t_outputs),
+        timing("write_table", t_write),
+    ];
+    for s in stage_order {
+        let secs = stages[&s];
+        report.timings.push(timing(&s, secs));
+    }
+    Ok(report)
+}
