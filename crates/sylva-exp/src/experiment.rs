@@ -4,22 +4,24 @@
 
 use crate::error::{Diagnostic, Diagnostics, Error, Result};
 use crate::schema::{
-    BandDef, ExperimentFile, LadDef, LeafShapeKind, MaterialDef, OpticsDef, PlacementDef,
-    SensorDef, ShapeDef,
+    AssignDef, BandDef, ExperimentFile, LadDef, LeafDef, LeafShapeKind, ListFormat, MaterialDef,
+    ObjectDef, OpticsDef, PlacementDef, SensorDef, ShapeDef,
 };
 use crate::span::SpanIndex;
 use crate::suggest;
-use glam::{Affine3A, Quat, Vec3};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
-use sylva_gen::leaf_cloud::{self, Amount, CrownShape, Lad, LeafCloud, LeafShape};
-use sylva_gen::placement::{self, Placed};
-use sylva_gen::terrain;
+use sylva_gen::corn::CornParams;
+use sylva_gen::leaf_cloud::{Amount, CrownShape, Lad, LeafCloud, LeafShape};
+use sylva_gen::lsystem::{Grammar, TurtleOptions};
+use sylva_gen::model::{MaterialMap, NameSource};
+use sylva_gen::placement::{Placed, Rows};
+use sylva_gen::tree::TreeParams;
 use sylva_optics::surface::Optics;
 use sylva_optics::thermal::PlanckTable;
 use sylva_optics::MAX_BANDS;
 use sylva_render::{Band, BandKind, RenderSpec, Sensor, SensorKind, Sun, View};
-use sylva_scene::{Boundary, Instance, Material, Scene, Temperature, Tile};
+use sylva_scene::{Boundary, Material, Temperature, Tile};
 
 /// Largest image of one view (pixels), the same limit as the renderers'.
 pub const MAX_VIEW_PIXELS: u64 = 100_000_000;
@@ -29,6 +31,11 @@ pub const MAX_SWEEP_VIEWS: usize = 1000;
 pub const MAX_DEPTH_LIMIT: u32 = 100_000;
 /// Largest height difference between opposite edges of a periodic terrain (m).
 pub const MAX_SEAM_STEP_M: f64 = 0.05;
+
+mod build;
+mod objects;
+
+pub use build::{ObjectReport, SceneReport};
 
 /// A validated experiment: every name resolved, every number checked, paths absolute.
 #[derive(Clone, Debug, PartialEq)]
@@ -66,9 +73,12 @@ pub struct Experiment {
     pub max_depth: u32,
     /// Output folder (absolute, or relative to the working directory when the file's path was).
     pub output: PathBuf,
+    /// Whether every row of a species-filtered tree list must be claimed by an object
+    /// (`scene.species_required`).
+    pub species_required: bool,
     /// The file as written.
     pub source: ExperimentFile,
-    spans: SpanIndex,
+    pub(crate) spans: SpanIndex,
 }
 
 /// One object of the scene: a geometry built once, instanced at every placement.
@@ -98,6 +108,73 @@ pub enum Geometry {
         /// Material index.
         material: u32,
     },
+    /// A mesh from an OBJ or glTF file.
+    Model(ModelGeometry),
+    /// Procedural trees, `variants` of them seeded apart.
+    Tree {
+        /// The tree's parameters (materials as scene indices).
+        params: TreeParams,
+        /// Variants and how they are assigned.
+        variants: Variants,
+    },
+    /// Calibrated maize plants.
+    Corn {
+        /// The plant's parameters (materials as scene indices, leaf area resolved).
+        params: CornParams,
+        /// The target LAI and its row cell `[row_width, plant_spacing]` (m), when given.
+        target_lai: Option<(f64, [f64; 2])>,
+        /// Variants and how they are assigned.
+        variants: Variants,
+    },
+    /// Plants from an L-system grammar.
+    Lsystem {
+        /// The grammar file.
+        path: PathBuf,
+        /// The parsed grammar.
+        grammar: Grammar,
+        /// Parameter overrides, in file order.
+        params: Vec<(String, f64)>,
+        /// Turtle step, angle, width and materials.
+        turtle: TurtleOptions,
+        /// Variants and how they are assigned.
+        variants: Variants,
+    },
+}
+
+/// How many differently seeded meshes a generated object has, and which placement gets which.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Variants {
+    /// Number of meshes (≥ 1).
+    pub count: usize,
+    /// Round robin or seeded random.
+    pub assign: AssignDef,
+}
+
+/// Most variants of one object.
+pub const MAX_VARIANTS: u64 = 1000;
+
+/// Which file format a model comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ModelFormat {
+    /// Wavefront OBJ.
+    Obj,
+    /// glTF or glb.
+    Gltf,
+}
+
+/// A model object: its file and how the file's names become materials.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelGeometry {
+    /// The file.
+    pub path: PathBuf,
+    /// Its format.
+    pub format: ModelFormat,
+    /// File name → scene material index.
+    pub materials: MaterialMap,
+    /// Which names are looked up.
+    pub by: NameSource,
+    /// Whether the file is +y up (turned to +z up).
+    pub y_up: bool,
 }
 
 /// An object's placements.
@@ -109,11 +186,28 @@ pub enum Placement {
         count: usize,
         /// Minimum distance between origins (m).
         min_distance: f64,
+        /// Whether each gets a random rotation about z.
+        random_rotation: bool,
     },
     /// Explicit positions (already wrapped into the tile under a periodic boundary).
     At(Vec<Placed>),
-    /// A CSV tree list.
-    File(PathBuf),
+    /// A tree list.
+    File(TreeList),
+    /// Crop rows.
+    Rows(Rows),
+}
+
+/// A tree-list placement.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TreeList {
+    /// The file.
+    pub path: PathBuf,
+    /// Its format.
+    pub format: ListFormat,
+    /// LESS/DART: the scene corner their x and y are measured from.
+    pub corner: [f64; 2],
+    /// Only rows of these species, if given.
+    pub species: Option<Vec<String>>,
 }
 
 /// Parses and validates the experiment file at `path`.
@@ -235,15 +329,48 @@ fn is_simple_name(s: &str) -> bool {
             .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
 }
 
-struct Validator<'a> {
+pub(crate) struct Validator<'a> {
     file: &'a Path,
     dir: &'a Path,
     spans: &'a SpanIndex,
     diags: Vec<Diagnostic>,
 }
 
+/// Every material name object `o` (at key path `key`) refers to, with the key path of the
+/// reference.
+fn material_refs(o: &ObjectDef, key: &str) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    if let Some(lc) = &o.leaf_cloud {
+        out.push((format!("{key}.leaf_cloud.material"), lc.material.clone()));
+    }
+    if let Some(m) = &o.model {
+        for (name, mat) in m.materials.iter() {
+            out.push((format!("{key}.model.materials.{name}"), mat.clone()));
+        }
+    }
+    if let Some(t) = &o.tree {
+        out.push((
+            format!("{key}.tree.materials.leaf"),
+            t.materials.leaf.clone(),
+        ));
+        if let Some(m) = &t.materials.trunk {
+            out.push((format!("{key}.tree.materials.trunk"), m.clone()));
+        }
+    }
+    for (kind, m) in [
+        ("corn", o.corn.as_ref().map(|c| &c.materials)),
+        ("lsystem", o.lsystem.as_ref().map(|l| &l.materials)),
+    ] {
+        if let Some(m) = m {
+            out.push((format!("{key}.{kind}.materials.stem"), m.stem.clone()));
+            out.push((format!("{key}.{kind}.materials.leaf"), m.leaf.clone()));
+        }
+    }
+    out
+}
+
 impl Validator<'_> {
-    fn err(&mut self, path: &str, message: impl Into<String>) {
+    pub(crate) fn err(&mut self, path: &str, message: impl Into<String>) {
         let (line, column) = self.spans.locate(path);
         self.diags.push(Diagnostic {
             file: self.file.to_path_buf(),
@@ -255,7 +382,7 @@ impl Validator<'_> {
     }
 
     /// Checks that `v` is finite; reports and returns false otherwise.
-    fn finite(&mut self, path: &str, v: f64) -> bool {
+    pub(crate) fn finite(&mut self, path: &str, v: f64) -> bool {
         if v.is_finite() {
             true
         } else {
@@ -264,7 +391,7 @@ impl Validator<'_> {
         }
     }
 
-    fn positive(&mut self, path: &str, v: f64) -> bool {
+    pub(crate) fn positive(&mut self, path: &str, v: f64) -> bool {
         if !self.finite(path, v) {
             return false;
         }
@@ -276,7 +403,7 @@ impl Validator<'_> {
         }
     }
 
-    fn non_negative(&mut self, path: &str, v: f64) -> bool {
+    pub(crate) fn non_negative(&mut self, path: &str, v: f64) -> bool {
         if !self.finite(path, v) {
             return false;
         }
@@ -289,7 +416,7 @@ impl Validator<'_> {
     }
 
     /// Checks lo ≤ v ≤ hi (or v < hi when `open_hi`).
-    fn within(&mut self, path: &str, v: f64, lo: f64, hi: f64, open_hi: bool) -> bool {
+    pub(crate) fn within(&mut self, path: &str, v: f64, lo: f64, hi: f64, open_hi: bool) -> bool {
         if !self.finite(path, v) {
             return false;
         }
@@ -301,7 +428,7 @@ impl Validator<'_> {
         ok
     }
 
-    fn resolve(&self, p: &Path) -> PathBuf {
+    pub(crate) fn resolve(&self, p: &Path) -> PathBuf {
         if p.is_absolute() {
             p.to_path_buf()
         } else {
@@ -309,7 +436,7 @@ impl Validator<'_> {
         }
     }
 
-    fn existing_file(&mut self, path: &str, p: &Path) -> Option<PathBuf> {
+    pub(crate) fn existing_file(&mut self, path: &str, p: &Path) -> Option<PathBuf> {
         let full = self.resolve(p);
         if full.is_file() {
             Some(full)
@@ -319,7 +446,7 @@ impl Validator<'_> {
         }
     }
 
-    fn range_pair(&mut self, path: &str, r: [f64; 2], what: &str) -> bool {
+    pub(crate) fn range_pair(&mut self, path: &str, r: [f64; 2], what: &str) -> bool {
         let ok0 = self.finite(&format!("{path}[0]"), r[0]);
         let ok1 = self.finite(&format!("{path}[1]"), r[1]);
         if ok0 && ok1 && r[0] >= r[1] {
@@ -401,12 +528,8 @@ impl Validator<'_> {
             }
         }
         for (i, o) in src.scene.objects.iter().enumerate() {
-            if let Some(lc) = &o.leaf_cloud {
-                check_ref(
-                    &mut self,
-                    &format!("scene.objects[{i}].leaf_cloud.material"),
-                    &lc.material,
-                );
+            for (path, m) in material_refs(o, &format!("scene.objects[{i}]")) {
+                check_ref(&mut self, &path, &m);
             }
         }
 
@@ -465,32 +588,13 @@ impl Validator<'_> {
                     format!("object name `{}` is used twice", o.name),
                 );
             }
-            if o.model.is_some() {
-                self.err(
-                    &format!("{key}.model"),
-                    "objects from mesh files are not supported yet; use `leaf_cloud`",
-                );
-            }
-            if o.lsystem.is_some() {
-                self.err(
-                    &format!("{key}.lsystem"),
-                    "L-system objects are not supported yet; use `leaf_cloud`",
-                );
-            }
-            let geometry = match &o.leaf_cloud {
-                Some(lc) => {
-                    let mat = index_of(&lc.material);
-                    self.leaf_cloud(&format!("{key}.leaf_cloud"), lc, mat)
-                }
-                None => {
-                    if o.model.is_none() && o.lsystem.is_none() {
-                        self.err(&key, "an object needs a geometry: `leaf_cloud`");
-                    }
-                    None
-                }
+            let pkey = format!("{key}.placement");
+            let placement = self.placement(&pkey, &o.placement, &tile, tile_ok);
+            let rows_cell = match &o.placement {
+                PlacementDef::Rows(r) => Some([r.row_width, r.plant_spacing]),
+                _ => None,
             };
-            let placement =
-                self.placement(&format!("{key}.placement"), &o.placement, &tile, tile_ok);
+            let geometry = self.geometry(&key, o, &index_of, rows_cell);
             if let (Some(geometry), Some(placement)) = (geometry, placement) {
                 objects.push(Object {
                     name: o.name.clone(),
@@ -579,6 +683,7 @@ impl Validator<'_> {
             min_depth: r.min_depth,
             max_depth: r.max_depth,
             output,
+            species_required: src.scene.species_required,
             source: src,
             spans,
         })
@@ -833,62 +938,9 @@ impl Validator<'_> {
         };
         let leaf = match &lc.leaf {
             Some(l) => {
-                let lkey = format!("{key}.leaf");
-                let shape = match l.shape {
-                    LeafShapeKind::Disc => {
-                        if l.size.is_some() {
-                            self.err(
-                                &format!("{lkey}.size"),
-                                "a disc leaf takes `radius`, not `size`",
-                            );
-                        }
-                        match l.radius {
-                            Some(r) if self.positive(&format!("{lkey}.radius"), r) => {
-                                Some(LeafShape::Disc { radius: r })
-                            }
-                            Some(_) => None,
-                            None => {
-                                self.err(&lkey, "missing field `radius` (disc leaves)");
-                                None
-                            }
-                        }
-                    }
-                    LeafShapeKind::Square => {
-                        if l.radius.is_some() {
-                            self.err(
-                                &format!("{lkey}.radius"),
-                                "a square leaf takes `size`, not `radius`",
-                            );
-                        }
-                        match l.size {
-                            Some(s) if self.positive(&format!("{lkey}.size"), s) => {
-                                Some(LeafShape::Square { size: s })
-                            }
-                            Some(_) => None,
-                            None => {
-                                self.err(&lkey, "missing field `size` (square leaves)");
-                                None
-                            }
-                        }
-                    }
-                };
-                let lad = match l.lad {
-                    LadDef::Spherical => Lad::Spherical,
-                    LadDef::Planophile => Lad::Planophile,
-                    LadDef::Erectophile => Lad::Erectophile,
-                    LadDef::Uniform => Lad::Uniform,
-                    LadDef::Horizontal => Lad::Horizontal,
-                    LadDef::Vertical => Lad::Vertical,
-                    LadDef::MeanInclination(m) => {
-                        let p = format!("{lkey}.lad.mean_inclination");
-                        if self.finite(&p, m) && !(m > 0.0 && m < 90.0) {
-                            self.err(&p, format!("must be in (0, 90), not {m}"));
-                            ok = false;
-                        }
-                        Lad::MeanInclination(m)
-                    }
-                };
-                shape.map(|s| (s, lad))
+                let (leaf, lad_ok) = self.leaf(&format!("{key}.leaf"), l);
+                ok &= lad_ok;
+                leaf
             }
             None => {
                 self.err(key, "missing field `leaf` (needed with `lai` or `count`)");
@@ -906,7 +958,67 @@ impl Validator<'_> {
         }))
     }
 
-    fn shape(&mut self, key: &str, s: &ShapeDef) -> Option<CrownShape> {
+    /// The leaf shape and LAD of `leaf` at `lkey`; the flag is false when the LAD is invalid.
+    fn leaf(&mut self, lkey: &str, l: &LeafDef) -> (Option<(LeafShape, Lad)>, bool) {
+        let mut ok = true;
+        let shape = match l.shape {
+            LeafShapeKind::Disc => {
+                if l.size.is_some() {
+                    self.err(
+                        &format!("{lkey}.size"),
+                        "a disc leaf takes `radius`, not `size`",
+                    );
+                }
+                match l.radius {
+                    Some(r) if self.positive(&format!("{lkey}.radius"), r) => {
+                        Some(LeafShape::Disc { radius: r })
+                    }
+                    Some(_) => None,
+                    None => {
+                        self.err(lkey, "missing field `radius` (disc leaves)");
+                        None
+                    }
+                }
+            }
+            LeafShapeKind::Square => {
+                if l.radius.is_some() {
+                    self.err(
+                        &format!("{lkey}.radius"),
+                        "a square leaf takes `size`, not `radius`",
+                    );
+                }
+                match l.size {
+                    Some(s) if self.positive(&format!("{lkey}.size"), s) => {
+                        Some(LeafShape::Square { size: s })
+                    }
+                    Some(_) => None,
+                    None => {
+                        self.err(lkey, "missing field `size` (square leaves)");
+                        None
+                    }
+                }
+            }
+        };
+        let lad = match l.lad {
+            LadDef::Spherical => Lad::Spherical,
+            LadDef::Planophile => Lad::Planophile,
+            LadDef::Erectophile => Lad::Erectophile,
+            LadDef::Uniform => Lad::Uniform,
+            LadDef::Horizontal => Lad::Horizontal,
+            LadDef::Vertical => Lad::Vertical,
+            LadDef::MeanInclination(m) => {
+                let p = format!("{lkey}.lad.mean_inclination");
+                if self.finite(&p, m) && !(m > 0.0 && m < 90.0) {
+                    self.err(&p, format!("must be in (0, 90), not {m}"));
+                    ok = false;
+                }
+                Lad::MeanInclination(m)
+            }
+        };
+        (shape.map(|s| (s, lad)), ok)
+    }
+
+    pub(crate) fn shape(&mut self, key: &str, s: &ShapeDef) -> Option<CrownShape> {
         let ok = match *s {
             ShapeDef::Box { size } => (0..3)
                 .map(|i| self.positive(&format!("{key}.box.size[{i}]"), size[i]))
@@ -944,6 +1056,7 @@ impl Validator<'_> {
             PlacementDef::Random {
                 count,
                 min_distance,
+                random_rotation,
             } => {
                 let mut ok = true;
                 if *count == 0 {
@@ -971,6 +1084,7 @@ impl Validator<'_> {
                 ok.then_some(Placement::Random {
                     count: *count,
                     min_distance: *min_distance,
+                    random_rotation: *random_rotation,
                 })
             }
             PlacementDef::At(points) => {
@@ -1010,9 +1124,13 @@ impl Validator<'_> {
                 }
                 ok.then_some(Placement::At(out))
             }
-            PlacementDef::File(f) => self
-                .existing_file(&format!("{key}.file"), f)
-                .map(Placement::File),
+            PlacementDef::File {
+                path,
+                format,
+                corner,
+                species,
+            } => self.file_placement(key, path, *format, *corner, species.as_deref(), tile),
+            PlacementDef::Rows(r) => self.rows_placement(&format!("{key}.rows"), r, tile),
         }
     }
 
@@ -1052,19 +1170,26 @@ impl Validator<'_> {
             ok = false;
         }
         // The block's own resolution, footprint and z_ref, or the sensor level's.
-        let (kind_key, inner) = match (&s.orthographic, &s.principal_plane) {
-            (Some(o), None) => ("orthographic", (o.resolution, o.footprint, o.z_ref)),
-            (None, Some(p)) => ("principal_plane", (p.resolution, p.footprint, p.z_ref)),
-            (Some(_), Some(_)) => {
+        let kinds = s.orthographic.is_some() as usize
+            + s.principal_plane.is_some() as usize
+            + s.zenith_sweep.is_some() as usize;
+        let (kind_key, inner) = match (&s.orthographic, &s.principal_plane, &s.zenith_sweep) {
+            _ if kinds > 1 => {
                 self.err(
                     &key,
-                    "give one of `orthographic` or `principal_plane`, not both",
+                    "give one of `orthographic`, `principal_plane` or `zenith_sweep`, not several",
                 );
                 return None;
             }
-            (None, None) => {
+            (Some(o), _, _) => ("orthographic", (o.resolution, o.footprint, o.z_ref)),
+            (_, Some(p), _) => ("principal_plane", (p.resolution, p.footprint, p.z_ref)),
+            (_, _, Some(z)) => ("zenith_sweep", (z.resolution, z.footprint, z.z_ref)),
+            (None, None, None) => {
                 if ok {
-                    self.err(&key, "missing `orthographic` or `principal_plane`");
+                    self.err(
+                        &key,
+                        "missing `orthographic`, `principal_plane` or `zenith_sweep`",
+                    );
                 }
                 return None;
             }
@@ -1167,8 +1292,12 @@ impl Validator<'_> {
                 azimuth_deg: o.azimuth.rem_euclid(360.0),
                 signed_zenith_deg: None,
             }]
+        } else if let Some(z) = &s.zenith_sweep {
+            let (views, zok) = self.zenith_sweep(&key, z);
+            ok &= zok;
+            views
         } else {
-            let p = s.principal_plane.as_ref().expect("one of the two");
+            let p = s.principal_plane.as_ref().expect("one of the three");
             let zkey = format!("{key}.principal_plane.zeniths");
             let [start, stop, step] = p.zeniths;
             let mut zok = true;
@@ -1256,7 +1385,7 @@ pub fn sweep_labels(zeniths: &[f64]) -> Vec<String> {
 }
 
 /// Wraps a point into the tile [x0, x1) × [y0, y1).
-fn wrap_xy(xy: [f64; 2], tile: &Tile) -> [f64; 2] {
+pub(crate) fn wrap_xy(xy: [f64; 2], tile: &Tile) -> [f64; 2] {
     let w = |v: f64, lo: f64, hi: f64| lo + (v - lo).rem_euclid(hi - lo);
     [
         w(xy[0], tile.x[0], tile.x[1]),
@@ -1265,187 +1394,6 @@ fn wrap_xy(xy: [f64; 2], tile: &Tile) -> [f64; 2] {
 }
 
 impl Experiment {
-    /// Builds the scene: the materials, the flat ground, and for every object one mesh
-    /// instanced at each placement (rotation about z, clockwise from north, and uniform scale
-    /// from the placement; z from the placement or the ground).
-    ///
-    /// Each object's leaves and random positions come from streams derived from the experiment
-    /// seed and the object's name ([`derive_seed`]), so adding an object does not change the
-    /// others.
-    ///
-    /// # Errors
-    /// [`Error::Generate`] when a generator fails (the diagnostic points at the object's key),
-    /// [`Error::Scene`] when the result is invalid.
-    pub fn build_scene(&self) -> Result<Scene> {
-        let mut scene = Scene::new(self.tile);
-        for m in &self.materials {
-            scene.add_material(m.clone());
-        }
-        let terrain = match (self.ground, &self.dem) {
-            (Some(g), Some(dem)) => Some(self.add_terrain(&mut scene, g, dem)?),
-            (Some(g), None) => {
-                scene.add_flat_ground(0.0, g);
-                None
-            }
-            _ => None,
-        };
-        let ground_z = 0.0f64;
-        for obj in &self.objects {
-            let gen_err = |what: &str, e: sylva_gen::Error| {
-                let path = format!("{}.{what}", obj.key);
-                let (line, column) = self.spans.locate(&path);
-                Error::Generate {
-                    object: obj.name.clone(),
-                    diagnostic: Diagnostic {
-                        file: self.file.clone(),
-                        line,
-                        column,
-                        path,
-                        message: e.to_string(),
-                    },
-                }
-            };
-            let mut mesh = match &obj.geometry {
-                Geometry::LeafCloud(c) => {
-                    leaf_cloud::build(c, derive_seed(self.seed, "leaf_cloud", &obj.name))
-                        .map_err(|e| gen_err("leaf_cloud", e))?
-                }
-                Geometry::LeafFile {
-                    path,
-                    offset,
-                    material,
-                } => leaf_cloud::from_leaf_file(path, *offset, *material)
-                    .map_err(|e| gen_err("leaf_cloud.file", e))?,
-            };
-            mesh.name = obj.name.clone();
-            let placed = match &obj.placement {
-                Placement::At(v) => v.clone(),
-                Placement::Random {
-                    count,
-                    min_distance,
-                } => placement::random(
-                    [self.tile.x, self.tile.y],
-                    *count,
-                    *min_distance,
-                    self.tile.boundary == Boundary::Periodic,
-                    derive_seed(self.seed, "placement", &obj.name),
-                )
-                .map_err(|e| gen_err("placement.random", e))?,
-                Placement::File(p) => {
-                    let mut v = placement::from_csv(p).map_err(|e| gen_err("placement.file", e))?;
-                    if self.tile.boundary == Boundary::Periodic {
-                        for pl in &mut v {
-                            pl.xy = wrap_xy(pl.xy, &self.tile);
-                        }
-                    }
-                    v
-                }
-            };
-            let mut placed = placed;
-            if let Some(t) = &terrain {
-                terrain::snap_to_ground(&mut placed, t, 0.0)
-                    .map_err(|e| gen_err("placement", e))?;
-            }
-            let mesh_id = scene.add_mesh(mesh);
-            for (i, p) in placed.iter().enumerate() {
-                let good = p.scale.is_finite()
-                    && p.scale > 0.0
-                    && p.rotation_deg.is_finite()
-                    && p.xy.iter().all(|v| v.is_finite())
-                    && p.z.is_none_or(|z| z.is_finite());
-                if !good {
-                    return Err(gen_err(
-                        "placement",
-                        sylva_gen::Error::Invalid(format!(
-                            "placement {i} of `{}`: position, rotation and scale must be finite \
-                             and the scale positive (got {p:?})",
-                            obj.name
-                        )),
-                    ));
-                }
-                let z = p.z.unwrap_or(ground_z);
-                let transform = Affine3A::from_scale_rotation_translation(
-                    Vec3::splat(p.scale as f32),
-                    Quat::from_rotation_z(-(p.rotation_deg.to_radians() as f32)),
-                    Vec3::new(p.xy[0] as f32, p.xy[1] as f32, z as f32),
-                );
-                scene.instances.push(Instance {
-                    mesh: mesh_id,
-                    transform,
-                });
-            }
-        }
-        scene.validate()?;
-        Ok(scene)
-    }
-
-    /// Triangulates the DEM into the ground mesh and checks it against the tile.
-    fn add_terrain(
-        &self,
-        scene: &mut Scene,
-        material: u32,
-        dem: &Path,
-    ) -> Result<terrain::Terrain> {
-        let err = |message: String| {
-            let path = "scene.ground.dem".to_string();
-            let (line, column) = self.spans.locate(&path);
-            Error::Generate {
-                object: "ground".into(),
-                diagnostic: Diagnostic {
-                    file: self.file.clone(),
-                    line,
-                    column,
-                    path,
-                    message,
-                },
-            }
-        };
-        let t = terrain::Terrain::from_file(dem).map_err(|e| err(e.to_string()))?;
-        let [x0, x1] = self.tile.x;
-        let [y0, y1] = self.tile.y;
-        for (x, y) in [(x0, y0), (x1, y0), (x1, y1), (x0, y1)] {
-            t.height_at(x, y).map_err(|_| {
-                err(format!(
-                    "the terrain does not cover the tile: its corner ({x}, {y}) is outside the \
-                     DEM's data"
-                ))
-            })?;
-        }
-        let mesh = t.mesh(material);
-        if self.tile.boundary == Boundary::Periodic {
-            let b = mesh.bounds();
-            let tol = 1e-6 * (1.0 + x1.abs().max(y1.abs()));
-            if (b.min.x as f64) < x0 - tol
-                || (b.max.x as f64) > x1 + tol
-                || (b.min.y as f64) < y0 - tol
-                || (b.max.y as f64) > y1 + tol
-            {
-                return Err(err(format!(
-                    "the terrain reaches beyond the periodic tile ({}..{} × {}..{} against \
-                     {x0}..{x1} × {y0}..{y1}): crop the DEM to the tile, or use `boundary: open`",
-                    b.min.x, b.max.x, b.min.y, b.max.y
-                )));
-            }
-            let step = t
-                .edge_mismatch([self.tile.x, self.tile.y], 64)
-                .map_err(|e| err(e.to_string()))?;
-            if step > MAX_SEAM_STEP_M {
-                return Err(err(format!(
-                    "opposite edges of the terrain differ in height by up to {step:.3} m, which a \
-                     periodic tile shows as a step at its seams (limit {MAX_SEAM_STEP_M} m): use \
-                     `boundary: open`, or a DEM whose opposite edges match"
-                )));
-            }
-        }
-        let id = scene.add_mesh(mesh);
-        scene.instances.push(Instance {
-            mesh: id,
-            transform: Affine3A::IDENTITY,
-        });
-        scene.ground_mesh = Some(id);
-        Ok(t)
-    }
-
     /// The render spec: bands, sun, sensors (a principal-plane sweep is one view per signed
     /// zenith, labelled `vz+30`), depth settings and seed; `spp_override` replaces every
     /// sensor's `spp`.

@@ -24,6 +24,9 @@ pub mod suggest;
 
 pub use atomic::write_atomic;
 pub use error::{Diagnostic, Diagnostics, Error, Result};
-pub use experiment::{from_str, load, Experiment, Geometry, Object, Placement};
+pub use experiment::{
+    from_str, load, Experiment, Geometry, ModelFormat, ModelGeometry, Object, ObjectReport,
+    Placement, SceneReport, TreeList, Variants,
+};
 pub use output::{write_outputs, OutputReport, Quantity, RunInfo, SummaryRow};
 pub use run::{render_scene, run, RunOptions, RunReport};

@@ -125,6 +125,15 @@ pub struct SceneDef {
     /// Objects placed on the ground. Default: none.
     #[serde(default)]
     pub objects: Vec<ObjectDef>,
+    /// Whether every row of a tree list that objects read with `species:` filters must be
+    /// claimed by one of them (an unclaimed species is then an error naming it and its line).
+    /// `false` skips unclaimed rows. Default true.
+    #[serde(default = "default_true")]
+    pub species_required: bool,
+}
+
+fn default_true() -> bool {
+    true
 }
 
 /// `scene.ground`: a flat plane at z = 0 covering the tile, or terrain from a DEM.
@@ -142,8 +151,9 @@ pub struct GroundDef {
 
 /// One item of `scene.objects`: a named geometry and where it goes.
 ///
-/// Exactly one geometry key: `leaf_cloud` (`model` and `lsystem` are reserved for later and
-/// reported as not supported yet). The geometry is built once and instanced at every placement.
+/// Exactly one geometry key: `leaf_cloud`, `model` (OBJ/glTF file), `tree` (procedural tree),
+/// `corn` (calibrated maize plants) or `lsystem` (a grammar file). The geometry is built once
+/// (or `variants` times) and instanced at every placement.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct ObjectDef {
@@ -152,12 +162,245 @@ pub struct ObjectDef {
     pub name: String,
     /// A crown volume filled with small flat leaves.
     pub leaf_cloud: Option<LeafCloudDef>,
-    /// Mesh-file objects (`{obj|gltf: FILE, materials: {...}}`): not supported yet.
-    pub model: Option<serde_yaml_ng::Value>,
-    /// L-system objects (`{grammar: FILE, params: {...}}`): not supported yet.
-    pub lsystem: Option<serde_yaml_ng::Value>,
-    /// Where the object goes: `random`, `at` or `file`.
+    /// A mesh from an OBJ or glTF/glb file, its names mapped to Sylva materials.
+    pub model: Option<ModelDef>,
+    /// A procedural tree: a trunk under a crown of leaves with a given LAI.
+    pub tree: Option<TreeDef>,
+    /// Maize plants calibrated to a height, a mean leaf inclination and a leaf area or LAI.
+    pub corn: Option<CornDef>,
+    /// A plant from an L-system grammar file.
+    pub lsystem: Option<LsystemDef>,
+    /// Where the object goes: `random`, `at`, `file` or `rows`.
     pub placement: PlacementDef,
+}
+
+/// `model`: `{obj: FILE, materials: {NAME: material}, by: material|group, y_up: bool}` or
+/// `{gltf: FILE, materials: {...}, by: ..., y_up: bool}`.
+///
+/// The model's origin is placed at each placement (so it should be the foot of the trunk); its
+/// own units are metres. Every name of the file that `by` selects must be mapped.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct ModelDef {
+    /// A Wavefront OBJ file (with its `.mtl` library when `by: material`).
+    pub obj: Option<PathBuf>,
+    /// A glTF file (`.gltf` or `.glb`); node transforms are applied.
+    pub gltf: Option<PathBuf>,
+    /// File name → Sylva material (a name from `materials`).
+    pub materials: NamedMap<String>,
+    /// Which names are mapped: `material` (default; OBJ `usemtl` / glTF material names) or
+    /// `group` (OBJ `o`/`g` names / glTF mesh names).
+    #[serde(default)]
+    pub by: ModelNames,
+    /// Whether the file's up axis is +y (turned into Sylva's +z: (x, y, z) ← (x, −z, y)).
+    /// Default: true for glTF (its convention), false for OBJ.
+    pub y_up: Option<bool>,
+}
+
+/// `model.by`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModelNames {
+    /// OBJ `usemtl` names, glTF material names.
+    #[default]
+    Material,
+    /// OBJ object/group names, glTF mesh names.
+    Group,
+}
+
+/// How the `variants` of a generated plant are spread over the placements.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AssignDef {
+    /// Placement i gets variant i mod K (default).
+    #[default]
+    RoundRobin,
+    /// Each placement gets a variant drawn uniformly (seeded).
+    Random,
+}
+
+/// `tree`: a procedural tree, a trunk (an opaque prism) under a crown of small flat leaves.
+///
+/// The crown spans `crown_base` to `height` and is `crown_diameter` wide; its leaves are
+/// uniform in the crown volume with the given LAI (leaf area over the crown's largest
+/// horizontal cross-section).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct TreeDef {
+    /// Tree top above its base (m, > 0).
+    pub height: f64,
+    /// Height of the crown's bottom (m, 0 ≤ crown_base < height); the trunk runs up to it.
+    pub crown_base: f64,
+    /// Crown width (m, > 0).
+    pub crown_diameter: f64,
+    /// Crown form: `ellipsoid` (default), `cone` (apex up) or `cylinder`.
+    #[serde(default)]
+    pub crown: CrownFormDef,
+    /// Crown LAI: one-sided leaf area over the crown's largest horizontal cross-section (> 0).
+    pub lai: f64,
+    /// Leaf shape, size and angle distribution, as in `leaf_cloud`.
+    pub leaf: LeafDef,
+    /// Trunk diameter (m, ≥ 0). Default 0: no trunk.
+    #[serde(default)]
+    pub trunk_diameter: f64,
+    /// `{leaf: MATERIAL, trunk: MATERIAL}`; `trunk` is needed when there is a trunk.
+    pub materials: TreeMaterialsDef,
+    /// Number of differently seeded trees (1 to 1000). Default 1.
+    pub variants: Option<u64>,
+    /// How variants are spread over the placements. Default `round_robin`.
+    #[serde(default)]
+    pub assign: AssignDef,
+}
+
+/// `tree.crown`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CrownFormDef {
+    /// An ellipsoid of revolution.
+    #[default]
+    Ellipsoid,
+    /// A cone, apex up.
+    Cone,
+    /// A vertical cylinder.
+    Cylinder,
+}
+
+/// `tree.materials`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct TreeMaterialsDef {
+    /// Material of the leaves.
+    pub leaf: String,
+    /// Material of the trunk (needed when `trunk_diameter` > 0).
+    pub trunk: Option<String>,
+}
+
+/// `materials` of `corn` and `lsystem`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct PlantMaterialsDef {
+    /// Material of the stem.
+    pub stem: String,
+    /// Material of the leaf blades.
+    pub leaf: String,
+}
+
+/// `corn`: maize plants from the bundled `lsystems/corn.lsys`, calibrated so that the plant's
+/// top is at `height`, its area-weighted mean leaf inclination is `mean_inclination`, and its
+/// one-sided leaf area is `leaf_area` or gives `target_lai`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct CornDef {
+    /// Plant height (m, > 0).
+    pub height: f64,
+    /// Number of leaves (1 to 100). Default 12.
+    pub leaves: Option<u32>,
+    /// Blade length of the longest leaf (m). Default 0.8.
+    pub leaf_length: Option<f64>,
+    /// Largest width of the longest leaf (m); scaled to meet the leaf area. Default 0.085.
+    pub leaf_width: Option<f64>,
+    /// Area-weighted mean leaf inclination (degrees from horizontal, 0 < θ < 90).
+    pub mean_inclination: f64,
+    /// `{value: LAI, row_width: m, plant_spacing: m}`: the leaf area per plant is
+    /// LAI × row_width × plant_spacing; row_width and plant_spacing default to those of a
+    /// `rows` placement. A bare number is `{value: N}`.
+    pub target_lai: Option<TargetLaiDef>,
+    /// One-sided leaf area per plant (m²), instead of `target_lai`.
+    pub leaf_area: Option<f64>,
+    /// Bending of each blade from base to tip (degrees, ≥ 0). Default 50.
+    pub curvature: Option<f64>,
+    /// Divergence angle between successive leaves (degrees). Default 180 (alternate).
+    pub phyllotaxy: Option<f64>,
+    /// Stem diameter (m, ≥ 0). Default 0.02.
+    pub stem_diameter: Option<f64>,
+    /// Random deviation of each leaf's azimuth (± degrees), per variant. Default 10.
+    pub azimuth_jitter: Option<f64>,
+    /// Random relative deviation of each blade's size (±, < 1), per variant. Default 0.05.
+    pub size_jitter: Option<f64>,
+    /// Number of differently seeded plants (1 to 1000), each calibrated. Default 1.
+    pub variants: Option<u64>,
+    /// How variants are spread over the placements. Default `round_robin`.
+    #[serde(default)]
+    pub assign: AssignDef,
+    /// `{stem: MATERIAL, leaf: MATERIAL}`.
+    pub materials: PlantMaterialsDef,
+}
+
+/// `corn.target_lai`: `{value, row_width, plant_spacing}` or a bare number.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TargetLaiDef {
+    /// The LAI (> 0).
+    pub value: f64,
+    /// Distance between rows (m); default: the `rows` placement's.
+    pub row_width: Option<f64>,
+    /// Distance between plants in a row (m); default: the `rows` placement's.
+    pub plant_spacing: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+struct TargetLaiRepr {
+    value: f64,
+    row_width: Option<f64>,
+    plant_spacing: Option<f64>,
+}
+
+impl<'de> Deserialize<'de> for TargetLaiDef {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = TargetLaiDef;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("an LAI or {value, row_width, plant_spacing}")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Self::Value, E> {
+                Ok(TargetLaiDef {
+                    value: v,
+                    row_width: None,
+                    plant_spacing: None,
+                })
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Self::Value, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Self::Value, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
+                let r = TargetLaiRepr::deserialize(de::value::MapAccessDeserializer::new(map))?;
+                Ok(TargetLaiDef {
+                    value: r.value,
+                    row_width: r.row_width,
+                    plant_spacing: r.plant_spacing,
+                })
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// `lsystem`: a plant drawn by the turtle from a grammar file (syntax: `lsystems/README.md`).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct LsystemDef {
+    /// The grammar file.
+    pub grammar: PathBuf,
+    /// Values for the grammar's `param`s, by name (each must be declared).
+    #[serde(default)]
+    pub params: NamedMap<f64>,
+    /// Length of `F`/`f` without an argument (m, > 0). Default 1.
+    pub step: Option<f64>,
+    /// Angle of the turn symbols without an argument (degrees). Default 90.
+    pub angle: Option<f64>,
+    /// Initial stem diameter (m, ≥ 0) until the grammar's `!(w)`. Default 0.
+    pub width: Option<f64>,
+    /// `{stem: MATERIAL, leaf: MATERIAL}`.
+    pub materials: PlantMaterialsDef,
+    /// Number of differently seeded expansions (1 to 1000). Default 1.
+    pub variants: Option<u64>,
+    /// How variants are spread over the placements. Default `round_robin`.
+    #[serde(default)]
+    pub assign: AssignDef,
 }
 
 /// `leaf_cloud`: leaves filling a crown volume, or explicit leaves from a file.
@@ -396,23 +639,109 @@ impl<'de> Deserialize<'de> for LadDef {
 }
 
 /// `placement`: where the object's origin goes; one of
-/// `{random: {count: N, min_distance: D}}`, `{at: [[x, y, z], ...]}` or `{file: trees.csv}`.
+/// `{random: {count: N, min_distance: D}}`, `{at: [[x, y, z], ...]}`, `{file: trees.csv}`
+/// (with `format`, `corner`, `species` beside it) or `{rows: {...}}`.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(try_from = "PlacementRepr")]
 pub enum PlacementDef {
-    /// `{random: {count: N, min_distance: D}}`: N origins uniform in the tile (seeded), at least
-    /// D metres apart (periodic distance under a periodic boundary), on the ground.
+    /// `{random: {count: N, min_distance: D, random_rotation: bool}}`: N origins uniform in the
+    /// tile (seeded), at least D metres apart (periodic distance under a periodic boundary), on
+    /// the ground.
     Random {
         /// Number of objects (≥ 1).
         count: usize,
         /// Minimum distance between origins (m, ≥ 0). Default 0.
         min_distance: f64,
+        /// Whether each object gets a uniform random rotation about z. Default false.
+        random_rotation: bool,
     },
     /// `{at: [[x, y, z], ...]}`: explicit origins; `[x, y]` puts the origin on the ground.
     At(Vec<Vec<f64>>),
-    /// `{file: trees.csv}`: a CSV file with a header naming columns `x,y[,z][,rotation][,scale]`
-    /// (any order; rotation about z in degrees clockwise from north; uniform scale).
-    File(PathBuf),
+    /// `{file: trees.csv, format: csv|less|dart, corner: [x, y], species: NAME}`: a tree list.
+    File {
+        /// The file.
+        path: PathBuf,
+        /// Its format. Default `csv`.
+        format: ListFormat,
+        /// LESS/DART only: the scene corner its x and y are measured from. Default: the tile's
+        /// lower-left corner.
+        corner: Option<[f64; 2]>,
+        /// Keep only rows of these species (`species: NAME` or a list). Default: every row.
+        species: Option<Vec<String>>,
+    },
+    /// `{rows: {...}}`: crop rows.
+    Rows(RowsDef),
+}
+
+/// `placement.format`: the tree-list format of `file`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ListFormat {
+    /// A CSV with a header naming `x,y[,z][,rotation][,scale][,height][,crown_diameter]
+    /// [,species]`.
+    #[default]
+    Csv,
+    /// LESS `instances.txt`: `name x y z [rotation]` per line.
+    Less,
+    /// DART object field: `index x y [z sx sy sz rotations]` per line.
+    Dart,
+}
+
+/// `rows`: plants on a lattice of parallel rows, clipped to a region, seeded jitter.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct RowsDef {
+    /// Distance between rows (m, > 0).
+    pub row_width: f64,
+    /// Distance between plants in a row (m, > 0).
+    pub plant_spacing: f64,
+    /// Direction of the rows, degrees clockwise from north (0: rows run along y). Default 0.
+    #[serde(default)]
+    pub azimuth: f64,
+    /// `{extent: [[x0, x1], [y0, y1]]}` or `{polygon: [[x, y], ...]}`. Default: the tile.
+    pub region: Option<RegionDef>,
+    /// `[x, y]`, one lattice point (a plant position). Default: half a spacing and half a row
+    /// width inside the region's lower-left corner.
+    pub origin: Option<[f64; 2]>,
+    /// Uniform random offset of each plant along and across its row, up to ± this (m, ≥ 0).
+    /// Default 0.
+    #[serde(default)]
+    pub jitter: f64,
+    /// Whether each plant gets a uniform random rotation about z. Default false.
+    #[serde(default)]
+    pub random_rotation: bool,
+}
+
+/// `rows.region`: a mapping with exactly one key.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(try_from = "RegionRepr")]
+pub enum RegionDef {
+    /// `{extent: [[x0, x1], [y0, y1]]}`, half-open.
+    Extent([[f64; 2]; 2]),
+    /// `{polygon: [[x, y], ...]}`, a simple polygon (even–odd rule), at least 3 vertices.
+    Polygon(Vec<[f64; 2]>),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+struct RegionRepr {
+    extent: Option<[[f64; 2]; 2]>,
+    polygon: Option<Vec<[f64; 2]>>,
+}
+
+impl TryFrom<RegionRepr> for RegionDef {
+    type Error = String;
+    fn try_from(r: RegionRepr) -> Result<Self, String> {
+        match (r.extent, r.polygon) {
+            (Some(e), None) => Ok(RegionDef::Extent(e)),
+            (None, Some(p)) => Ok(RegionDef::Polygon(p)),
+            (e, p) => Err(one_of(
+                "region",
+                e.is_some() as usize + p.is_some() as usize,
+                "`extent` or `polygon`",
+            )),
+        }
+    }
 }
 
 #[derive(Deserialize)]
@@ -421,6 +750,16 @@ struct RandomRepr {
     count: usize,
     #[serde(default)]
     min_distance: f64,
+    #[serde(default)]
+    random_rotation: bool,
+}
+
+/// One name or a list of names.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum Names {
+    One(String),
+    Many(Vec<String>),
 }
 
 /// The file form of [`PlacementDef`]: a mapping whose one key names the kind.
@@ -430,24 +769,55 @@ struct PlacementRepr {
     random: Option<RandomRepr>,
     at: Option<Vec<Vec<f64>>>,
     file: Option<PathBuf>,
+    rows: Option<RowsDef>,
+    format: Option<ListFormat>,
+    corner: Option<[f64; 2]>,
+    species: Option<Names>,
 }
 
 impl TryFrom<PlacementRepr> for PlacementDef {
     type Error = String;
     fn try_from(r: PlacementRepr) -> Result<Self, String> {
-        let n = r.random.is_some() as usize + r.at.is_some() as usize + r.file.is_some() as usize;
+        let n = r.random.is_some() as usize
+            + r.at.is_some() as usize
+            + r.file.is_some() as usize
+            + r.rows.is_some() as usize;
         if n != 1 {
-            return Err(one_of("placement", n, "`random`, `at` or `file`"));
+            return Err(one_of("placement", n, "`random`, `at`, `file` or `rows`"));
+        }
+        if r.file.is_none() {
+            for (key, given) in [
+                ("format", r.format.is_some()),
+                ("corner", r.corner.is_some()),
+                ("species", r.species.is_some()),
+            ] {
+                if given {
+                    return Err(format!(
+                        "@placement.{key}: `{key}` goes only with a `file` placement"
+                    ));
+                }
+            }
         }
         Ok(if let Some(x) = r.random {
             PlacementDef::Random {
                 count: x.count,
                 min_distance: x.min_distance,
+                random_rotation: x.random_rotation,
             }
         } else if let Some(a) = r.at {
             PlacementDef::At(a)
+        } else if let Some(rows) = r.rows {
+            PlacementDef::Rows(rows)
         } else {
-            PlacementDef::File(r.file.expect("one kind is given"))
+            PlacementDef::File {
+                path: r.file.expect("one kind is given"),
+                format: r.format.unwrap_or_default(),
+                corner: r.corner,
+                species: r.species.map(|s| match s {
+                    Names::One(n) => vec![n],
+                    Names::Many(v) => v,
+                }),
+            }
         })
     }
 }
@@ -579,7 +949,8 @@ pub struct SunDef {
     pub azimuth: f64,
 }
 
-/// One entry of `sensors`: exactly one of `orthographic` or `principal_plane`, and `spp`.
+/// One entry of `sensors`: exactly one of `orthographic`, `principal_plane` or
+/// `zenith_sweep`, and `spp`.
 ///
 /// `resolution`, `footprint` and `z_ref` may be given at this level or inside the sensor's
 /// block (not both).
@@ -590,6 +961,8 @@ pub struct SensorDef {
     pub orthographic: Option<OrthographicDef>,
     /// A sweep of orthographic images along the principal plane.
     pub principal_plane: Option<PrincipalPlaneDef>,
+    /// A sweep of orthographic images at view zeniths along one view azimuth.
+    pub zenith_sweep: Option<ZenithSweepDef>,
     /// Ground size of a pixel (m, > 0); the footprint must be a whole number of pixels.
     pub resolution: Option<f64>,
     /// `[[x0, x1], [y0, y1]]`, the imaged area on the reference plane. Default: the tile.
@@ -636,6 +1009,28 @@ pub struct PrincipalPlaneDef {
     /// `[start, stop, step]`: start ≤ stop, step > 0, every |zenith| < 90; stop is included
     /// when it falls on the grid.
     pub zeniths: [f64; 3],
+    /// Ground size of a pixel (m, > 0).
+    pub resolution: Option<f64>,
+    /// `[[x0, x1], [y0, y1]]`, the imaged area. Default: the tile.
+    pub footprint: Option<[[f64; 2]; 2]>,
+    /// Height of the reference plane (m). Default: the ground's mean height.
+    pub z_ref: Option<f64>,
+}
+
+/// `zenith_sweep`: `{zeniths: [start, stop, step], azimuth: A}`, view zeniths in degrees along
+/// one view azimuth (e.g. a field goniometer's arc, or a multi-angle series at a fixed azimuth).
+///
+/// Each view is an orthographic image with its own files `SENSOR_vz+30.exr`; thermal bands get
+/// directional-anisotropy rows like a principal-plane sweep.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct ZenithSweepDef {
+    /// `[start, stop, step]`: 0 ≤ start ≤ stop < 90, step > 0; stop is included when it falls on
+    /// the grid.
+    pub zeniths: [f64; 3],
+    /// View azimuth (direction toward the sensor), clockwise from north. Default 0.
+    #[serde(default)]
+    pub azimuth: f64,
     /// Ground size of a pixel (m, > 0).
     pub resolution: Option<f64>,
     /// `[[x0, x1], [y0, y1]]`, the imaged area. Default: the tile.

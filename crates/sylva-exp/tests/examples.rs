@@ -49,6 +49,15 @@ fn every_scene_file_loads() {
         "scenes/validation/open-3x3.yaml",
         "scenes/validation/thermal-flat-ground.yaml",
         "scenes/validation/isothermal-enclosure.yaml",
+        "scenes/forest385.yaml",
+        "scenes/oasis.yaml",
+        "scenes/perf/trees-50k.yaml",
+        "scenes/perf/trees-100k.yaml",
+        "scenes/perf/trees-200k.yaml",
+        "scenes/perf/trees-300k.yaml",
+        "scenes/bench/generate-300k.yaml",
+        "scenes/data/oasis-dem.asc",
+        "scenes/data/oasis-trees.csv",
     ] {
         assert!(root().join(needed).is_file(), "{needed} is missing");
     }
@@ -144,4 +153,82 @@ fn the_benchmark_scene_is_one_crown_instanced_385_times() {
     let spec = exp.render_spec(None);
     assert_eq!(spec.sensors[0].spp, 64);
     assert_eq!(scene.tile.boundary, sylva_scene::Boundary::Periodic);
+}
+
+#[test]
+fn forest385_generates_385_trees_and_its_sensors() {
+    let exp = sylva_exp::load(&root().join("scenes/forest385.yaml")).expect("loads");
+    let names: Vec<&str> = exp.bands.iter().map(|b| b.name.as_str()).collect();
+    assert_eq!(names, ["red", "nir", "tir"]);
+    assert_eq!(exp.bands[2].range_um, Some([7.5, 14.0]));
+    let pixels = |i: usize| {
+        let sylva_render::SensorKind::Orthographic { resolution_m, .. } = exp.sensors[i].kind;
+        (100.0 / resolution_m).round()
+    };
+    assert_eq!((pixels(0), pixels(1)), (500.0, 100.0));
+    assert_eq!(exp.sensors[2].views.len(), 31);
+    let (scene, report) = exp.build_scene_with_report().expect("builds");
+    let trees = &report.objects[0];
+    assert_eq!((trees.instances, trees.meshes), (385, 4));
+    assert_eq!(scene.instances.len(), 1 + 385);
+    let lai = trees.lai.expect("crown LAI");
+    assert!((lai / 3.0 - 1.0).abs() < 0.01, "{lai}");
+}
+
+#[test]
+fn oasis_generates_corn_and_tree_belts_at_the_paper_lai() {
+    let exp = sylva_exp::load(&root().join("scenes/oasis.yaml")).expect("loads");
+    assert_eq!((exp.sun.zenith_deg, exp.sun.azimuth_deg), (34.4, 122.8));
+    let views = &exp.sensors[0].views;
+    assert_eq!(views.len(), 11);
+    assert!(views.iter().all(|v| v.azimuth_deg == 120.0));
+    assert_eq!(views[10].zenith_deg, 50.0);
+    let (scene, report) = exp.build_scene_with_report().expect("builds");
+    let corn = &report.objects[0];
+    let lai = corn.lai.expect("corn LAI");
+    assert!((lai / 2.6 - 1.0).abs() < 0.01, "corn LAI {lai}");
+    let incl = corn.mean_inclination_deg.expect("corn inclination");
+    assert!((incl - 57.3).abs() < 2.0, "corn inclination {incl}");
+    // 100 rows across 50 m, 144 plants along 36 m.
+    assert_eq!(corn.instances, 100 * 144);
+    let trees = &report.objects[1];
+    let lai = trees.lai.expect("tree LAI");
+    assert!((lai / 5.7 - 1.0).abs() < 0.01, "tree LAI {lai}");
+    let incl = trees.mean_inclination_deg.expect("tree inclination");
+    assert!((incl - 26.76).abs() < 1.0, "tree inclination {incl}");
+    assert_eq!(trees.instances, 66);
+    // Every tree stands on the terrain and is scaled to the listed 8.4 m.
+    let g = scene.ground_mesh.expect("terrain");
+    assert!(scene.meshes[g as usize].triangles.len() > 4000);
+    for i in scene
+        .instances
+        .iter()
+        .filter(|i| scene.meshes[i.mesh as usize].name.starts_with("tree_belts"))
+    {
+        let b = scene.meshes[i.mesh as usize]
+            .bounds()
+            .transformed(&i.transform);
+        let top = b.max.z - i.transform.translation.z;
+        assert!((top - 8.4).abs() < 1e-3, "tree top {top}");
+        assert!(i.transform.translation.z > -0.05 && i.transform.translation.z < 0.6);
+    }
+    assert!(
+        report.notes[0].starts_with("terrain: 2601 points"),
+        "{:?}",
+        report.notes
+    );
+}
+
+#[test]
+fn the_50k_performance_forest_generates() {
+    let exp = sylva_exp::load(&root().join("scenes/perf/trees-50k.yaml")).expect("loads");
+    let (scene, report) = exp.build_scene_with_report().expect("builds");
+    assert_eq!(scene.instances.len(), 1 + 50_000);
+    assert_eq!(scene.meshes.len(), 1 + 4);
+    // A fixed density of 0.05 trees per m².
+    assert!((50_000.0 / scene.tile.area() - 0.05).abs() < 1e-9);
+    assert_eq!(report.objects[0].triangles, 4 * (2 * 942 + 16));
+    let sylva_render::SensorKind::Orthographic { resolution_m, .. } = exp.sensors[0].kind;
+    assert_eq!(resolution_m * 1000.0, scene.tile.width());
+    assert_eq!(exp.sensors[0].spp, 16);
 }

@@ -413,7 +413,7 @@ scene:
       leaf_cloud: {file: leaves.def, material: leaf}
       placement: {file: trees.csv, at: [[1, 2]]}
 "#,
-        &["7: scene.objects[0].placement: give exactly one of `random`, `at` or `file` (2 given)"],
+        &["7: scene.objects[0].placement: give exactly one of `random`, `at`, `file` or `rows` (2 given)"],
     );
 }
 
@@ -518,7 +518,7 @@ sensors:
             "7: sensors.a.orthographic.resolution: x range 0..10 is not a whole number of 3 m pixels",
             "7: sensors.a.orthographic.resolution: y range 0..10",
             "8: sensors.b.orthographic.footprint: x range 0..2.5",
-            "9: sensors.c: missing `orthographic` or `principal_plane`",
+            "9: sensors.c: missing `orthographic`, `principal_plane` or `zenith_sweep`",
             "10: sensors.d.perspective: not supported yet",
             "11: sensors.e.orthographic.resolution: 10000000000 pixels per image exceeds the limit of 100000000",
         ],
