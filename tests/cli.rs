@@ -270,3 +270,53 @@ fn bad_input_names_the_file_line_and_field() {
         assert!(has_line, "{what}: error names no line: {stderr}");
     }
 }
+
+#[test]
+fn tree_writes_an_obj_with_leaf_and_trunk_materials() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let obj = dir.path().join("t.obj");
+    let text = ok(&sylva(&[
+        "tree",
+        "-o",
+        obj.to_str().expect("utf-8"),
+        "--height",
+        "3",
+        "--crown-base",
+        "1",
+        "--crown-diameter",
+        "1",
+        "--lai",
+        "1",
+    ]));
+    assert!(text.contains("triangles"), "{text}");
+    let body = String::from_utf8(read(&obj)).expect("utf-8");
+    assert!(
+        body.contains("usemtl leaf") && body.contains("usemtl trunk"),
+        "materials missing"
+    );
+    assert!(dir.path().join("t.mtl").exists());
+}
+
+#[test]
+fn sweep_then_merge_of_one_shard_gives_the_table() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("lut");
+    let o = out.to_str().expect("utf-8");
+    let text = ok(&sylva(&[
+        "sweep",
+        "scenes/sweeps/lambertian-grid.yaml",
+        "--backend",
+        "cpu",
+        "--spp",
+        "1",
+        "-q",
+        "--shard",
+        "0/1",
+        "-o",
+        o,
+    ]));
+    assert!(text.contains("swept points"), "{text}");
+    ok(&sylva(&["sweep-merge", o]));
+    let table = String::from_utf8(read(&out.join("sweep.csv"))).expect("utf-8");
+    assert!(table.lines().count() > 10, "{table}");
+}

@@ -206,6 +206,39 @@ mod tests {
     }
 
     #[test]
+    fn band_radiance_matches_the_shared_planck_table() {
+        // ../shared/validation/analytic/planck_band_7p5_14um.csv: band-mean radiance
+        // (W m⁻² sr⁻¹ µm⁻¹) over 7.5–14 µm for 250–340 K, and B_λ at 10 and 11 µm.
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../../shared/validation/analytic/planck_band_7p5_14um.csv"
+        );
+        let text = std::fs::read_to_string(path)
+            .expect("the shared validation table is beside the repository");
+        let mut rows = 0;
+        for line in text.lines().skip(1) {
+            let c: Vec<f64> = line
+                .split(',')
+                .map(|v| v.trim().parse().expect("a number"))
+                .collect();
+            let t = c[0];
+            let rel = |a: f64, b: f64| (a / b - 1.0).abs();
+            assert!(
+                rel(band_radiance([7.5, 14.0], t), c[2]) < 1e-4,
+                "{t} K band mean"
+            );
+            assert!(
+                rel(band_radiance([7.5, 14.0], t) * 6.5, c[1]) < 1e-4,
+                "{t} K band integral"
+            );
+            assert!(rel(planck(10.0, t), c[3]) < 1e-4, "{t} K at 10 µm");
+            assert!(rel(planck(11.0, t), c[4]) < 1e-4, "{t} K at 11 µm");
+            rows += 1;
+        }
+        assert!(rows >= 10, "the table has its rows");
+    }
+
+    #[test]
     fn band_centre_inverts_its_own_planck() {
         let r = [10.0, 12.0];
         let l = planck(11.0, 300.0);

@@ -12,6 +12,8 @@ Examples:
   sylva render scenes/oasis.yaml --scene oasis.glb  render a generated scene
   sylva validate scenes/oasis.yaml                  check an experiment without running it
   sylva devices                                     list Vulkan devices and what each lacks
+  sylva sweep scenes/sweeps/forest-lut.yaml         a look-up table of simulations
+  sylva sweep-merge lut                             join a sharded sweep's tables
   sylva bench --trees 50000,300000                  the GPU performance sweep";
 
 /// Sylva: 3D vegetation scenes and what remote-sensing sensors see of them (BRF and thermal
@@ -68,6 +70,74 @@ pub enum Command {
     },
     /// List Vulkan devices and which ray-tracing extensions or features each lacks.
     Devices,
+    /// Write a procedural tree (trunk + leaf-cloud crown) as OBJ + MTL, for use as a `model:`.
+    #[command(
+        after_help = "Example (the oasis tree belts, the defaults):\n  sylva tree -o poplar.obj --height 8.4 --lai 5.7 --mean-inclination 26.76"
+    )]
+    Tree {
+        /// OBJ file to write (an .mtl is written beside it).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Tree height (m).
+        #[arg(long, default_value_t = 8.4)]
+        height: f64,
+        /// Height of the crown's base (m).
+        #[arg(long, default_value_t = 3.0)]
+        crown_base: f64,
+        /// Crown diameter (m).
+        #[arg(long, default_value_t = 4.0)]
+        crown_diameter: f64,
+        /// Crown form: ellipsoid, cone or cylinder.
+        #[arg(long, default_value = "ellipsoid")]
+        crown: String,
+        /// Crown LAI: one-sided leaf area over the crown's horizontal cross-section.
+        #[arg(long, default_value_t = 5.7)]
+        lai: f64,
+        /// Disc-leaf radius (m).
+        #[arg(long, default_value_t = 0.05)]
+        leaf_radius: f64,
+        /// Mean leaf inclination (degrees, ellipsoidal distribution).
+        #[arg(long, default_value_t = 26.76)]
+        mean_inclination: f64,
+        /// Trunk diameter (m); 0 for none.
+        #[arg(long, default_value_t = 0.2)]
+        trunk_diameter: f64,
+        /// Seed of the leaf positions and angles.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
+    /// Run every point of the experiment's `sweep:` block into one table (docs/SWEEPS.md).
+    #[command(
+        after_help = "Examples:\n  sylva sweep scenes/sweeps/lambertian-grid.yaml --backend cpu\n  sylva sweep scenes/sweeps/oasis-lut.yaml --shard 3/16 --output lut   (shards are 0-based)"
+    )]
+    Sweep {
+        /// The experiment file with a `sweep:` block.
+        experiment: PathBuf,
+        /// Run only shard I of N (0-based, contiguous blocks of points).
+        #[arg(long)]
+        shard: Option<String>,
+        /// Write each point's images too.
+        #[arg(long)]
+        images: bool,
+        /// Rerun a shard even when it finished before.
+        #[arg(long)]
+        no_resume: bool,
+        #[command(flatten)]
+        render: RenderArgs,
+    },
+    /// Join the tables of a sharded sweep, checking that no point is missing or duplicated.
+    #[command(
+        name = "sweep-merge",
+        after_help = "Example:\n  sylva sweep-merge lut --output lut"
+    )]
+    SweepMerge {
+        /// Shard output folders or shard CSV files.
+        #[arg(required = true)]
+        inputs: Vec<PathBuf>,
+        /// Where to write sweep.csv and sweep.parquet (default: the first input folder).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
     /// Time the performance sweep (N instanced trees, 1000 × 1000 nadir, red + NIR).
     #[command(
         after_help = "Example:\n  sylva bench --trees 50000,100000,200000,300000 --backend vulkan,cpu --output bench.json"

@@ -22,6 +22,58 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Run { experiment, render } => run(&experiment, None, &render),
         Command::Validate { experiment } => validate(&experiment),
         Command::Devices => devices(),
+        Command::Sweep {
+            experiment,
+            shard,
+            images,
+            no_resume,
+            render,
+        } => sweep(&experiment, shard.as_deref(), images, no_resume, &render),
+        Command::SweepMerge { inputs, output } => sweep_merge(&inputs, output.as_deref()),
+        Command::Tree {
+            output,
+            height,
+            crown_base,
+            crown_diameter,
+            crown,
+            lai,
+            leaf_radius,
+            mean_inclination,
+            trunk_diameter,
+            seed,
+        } => {
+            use sylva_gen::leaf_cloud::{Lad, LeafShape};
+            use sylva_gen::tree::{CrownForm, TreeParams};
+            let crown = match crown.as_str() {
+                "ellipsoid" => CrownForm::Ellipsoid,
+                "cone" => CrownForm::Cone,
+                "cylinder" => CrownForm::Cylinder,
+                other => anyhow::bail!("--crown `{other}`: use ellipsoid, cone or cylinder"),
+            };
+            let params = TreeParams {
+                height_m: height,
+                crown_base_m: crown_base,
+                crown_diameter_m: crown_diameter,
+                crown,
+                crown_lai: lai,
+                leaf: LeafShape::Disc {
+                    radius: leaf_radius,
+                },
+                lad: Lad::MeanInclination(mean_inclination),
+                trunk_diameter_m: trunk_diameter,
+                ..TreeParams::oasis_tree_belt()
+            };
+            let mesh = sylva_gen::tree::build(&params, seed).map_err(|e| anyhow::anyhow!("{e}"))?;
+            let names = ["trunk".to_string(), "leaf".to_string()];
+            sylva_gen::tree::write_obj(&mesh, &names, &output)
+                .map_err(|e| anyhow::anyhow!("{e}"))?;
+            println!(
+                "wrote {} ({} triangles; OBJ materials `trunk` and `leaf`)",
+                output.display(),
+                mesh.triangles.len()
+            );
+            Ok(())
+        }
         Command::Bench {
             trees,
             backend,
@@ -64,8 +116,13 @@ fn print_stats(stats: &SceneStats) {
 fn generate(path: &Path, output: Option<PathBuf>) -> anyhow::Result<()> {
     let exp = load(path)?;
     let t = Instant::now();
-    let scene = exp.build_scene().map_err(|e| anyhow::anyhow!("{e}"))?;
+    let (scene, report) = exp
+        .build_scene_with_report()
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
     let generated = t.elapsed().as_secs_f64();
+    for line in report.lines() {
+        println!("{line}");
+    }
     let file = output.unwrap_or_else(|| exp.output.join("scene.glb"));
     if let Some(dir) = file.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
@@ -269,4 +326,71 @@ fn bench(
 enum BenchRenderer {
     Vulkan(Box<sylva_vk::VulkanRenderer>),
     Cpu(sylva_cpu::CpuRenderer),
+}
+
+fn sweep(
+    path: &Path,
+    shard: Option<&str>,
+    images: bool,
+    no_resume: bool,
+    args: &RenderArgs,
+) -> anyhow::Result<()> {
+    let sweep = sylva_sweep::load(path).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let shard = shard
+        .map(|s| {
+            s.parse::<sylva_sweep::Shard>()
+                .map_err(|e| anyhow::anyhow!("--shard {s}: {e}"))
+        })
+        .transpose()?;
+    let mut chosen = backend::choose(args.backend, args.device.as_deref(), args.threads)?;
+    let bar = Bar::new(args.quiet);
+    let points = sylva_sweep::PointsAsProgress(&bar);
+    let mut info = RunInfo {
+        backend_requested: Some(args.backend.name().into()),
+        spp_override: args.spp,
+        ..RunInfo::default()
+    };
+    info.notes.append(&mut chosen.notes);
+    let opts = sylva_sweep::SweepOptions {
+        output: args.output.clone(),
+        shard,
+        spp: args.spp,
+        images: images.then_some(true),
+        resume: !no_resume,
+        progress: &points,
+        render_progress: &sylva_render::NoProgress,
+        info,
+    };
+    let report = sylva_sweep::run_sweep(&sweep, chosen.renderer.as_mut(), &opts)
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    if report.skipped {
+        println!(
+            "shard already finished (resume): {}",
+            report.out_dir.display()
+        );
+        return Ok(());
+    }
+    println!(
+        "swept points {}..{} of {} on {}: {} rows, {} scene builds, {} acceleration-structure builds, into {}",
+        report.points.start,
+        report.points.end,
+        sweep.len(),
+        chosen.renderer.backend(),
+        report.table.rows.len(),
+        report.scene_builds,
+        report.accel_builds,
+        report.out_dir.display()
+    );
+    Ok(())
+}
+
+fn sweep_merge(inputs: &[PathBuf], output: Option<&Path>) -> anyhow::Result<()> {
+    let report = sylva_sweep::merge(inputs, output).map_err(|e| anyhow::anyhow!("{e}"))?;
+    println!(
+        "merged {} shards, {} rows, into {}",
+        report.shards,
+        report.table.rows.len(),
+        report.out_dir.display()
+    );
+    Ok(())
 }
