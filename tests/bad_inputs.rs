@@ -309,13 +309,20 @@ fn every_bad_input_is_a_clear_error() {
     // Cases listed in KNOWN_BUGS.txt show bugs recorded on issue 7 and not yet fixed: they must
     // still fail (so a fix is noticed and the case leaves the list), and they are reported.
     let known = known_bugs();
-    let (still_known, unexpected): (Vec<String>, Vec<String>) = failures
-        .into_iter()
-        .partition(|f| known.iter().any(|k| f.split(':').next() == Some(k.as_str())));
+    let (still_known, unexpected): (Vec<String>, Vec<String>) =
+        failures.into_iter().partition(|f| {
+            known
+                .iter()
+                .any(|k| f.split(':').next() == Some(k.as_str()))
+        });
     let fixed: Vec<&String> = known
         .iter()
         .filter(|k| cases.iter().any(|c| &c.name == *k))
-        .filter(|k| !still_known.iter().any(|f| f.split(':').next() == Some(k.as_str())))
+        .filter(|k| {
+            !still_known
+                .iter()
+                .any(|f| f.split(':').next() == Some(k.as_str()))
+        })
         .collect();
     for f in &still_known {
         eprintln!("known bug (tests/bad_inputs/KNOWN_BUGS.txt), still failing: {f}");

@@ -110,6 +110,27 @@ pub fn sample_cosine(n: Vec3, u1: f32, u2: f32) -> Vec3 {
     (t * x + b * y + n * z).normalize()
 }
 
+/// Relative size of the origin offset that keeps a new ray off the surface it leaves.
+pub const OFFSET_SCALE: f32 = 2e-5;
+
+/// The origin of a ray leaving surface point `x` into the side of unit normal `n`: `x` moved
+/// along `n` by OFFSET_SCALE · (1 + max |coordinate|) metres (about 2 mm at 100 m from the
+/// origin, well above `f32` rounding there). Rays then start at t = 0.
+pub fn offset_origin(x: Vec3, n: Vec3) -> Vec3 {
+    let m = x.x.abs().max(x.y.abs()).max(x.z.abs());
+    x + n * (OFFSET_SCALE * (1.0 + m))
+}
+
+/// The facing normal: the unit geometric normal `n_geom` flipped toward the incoming ray, whose
+/// direction of travel is `d` (PHYSICS.md, "Surfaces").
+pub fn facing_normal(n_geom: Vec3, d: Vec3) -> Vec3 {
+    if n_geom.dot(d) > 0.0 {
+        -n_geom
+    } else {
+        n_geom
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -173,26 +194,5 @@ mod tests {
         let chi2: f64 = bins.iter().map(|&o| (o as f64 - e).powi(2) / e).sum();
         // 9 degrees of freedom: P(χ² > 27.9) = 0.001.
         assert!(chi2 < 27.9, "chi2 {chi2} bins {bins:?}");
-    }
-}
-
-/// Relative size of the origin offset that keeps a new ray off the surface it leaves.
-pub const OFFSET_SCALE: f32 = 2e-5;
-
-/// The origin of a ray leaving surface point `x` into the side of unit normal `n`: `x` moved
-/// along `n` by OFFSET_SCALE · (1 + max |coordinate|) metres (about 2 mm at 100 m from the
-/// origin, well above `f32` rounding there). Rays then start at t = 0.
-pub fn offset_origin(x: Vec3, n: Vec3) -> Vec3 {
-    let m = x.x.abs().max(x.y.abs()).max(x.z.abs());
-    x + n * (OFFSET_SCALE * (1.0 + m))
-}
-
-/// The facing normal: the unit geometric normal `n_geom` flipped toward the incoming ray, whose
-/// direction of travel is `d` (PHYSICS.md, "Surfaces").
-pub fn facing_normal(n_geom: Vec3, d: Vec3) -> Vec3 {
-    if n_geom.dot(d) > 0.0 {
-        -n_geom
-    } else {
-        n_geom
     }
 }

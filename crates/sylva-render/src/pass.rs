@@ -172,7 +172,8 @@ impl Pass {
             let size = |lo: f64, hi: f64, what: &str| -> Result<u32> {
                 let cells = (hi - lo) / resolution_m;
                 let r = cells.round();
-                if resolution_m.is_nan() || *resolution_m <= 0.0
+                if resolution_m.is_nan()
+                    || *resolution_m <= 0.0
                     || !cells.is_finite()
                     || r < 1.0
                     || (cells - r).abs() > 1e-6 * r.max(1.0)
