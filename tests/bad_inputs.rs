@@ -453,7 +453,7 @@ fn reader_child() {
 
 /// Runs one reader the experiment file cannot reach yet.
 fn read_with(kind: &str, file: &Path) -> Result<String, sylva_gen::Error> {
-    use sylva_gen::lsystem::{interpret, Grammar, Limits, TurtleOptions};
+    use sylva_gen::lsystem::{Grammar, Limits, TurtleOptions};
     use sylva_gen::model::{load_gltf, load_obj, MaterialMap, NameSource};
     let map: MaterialMap = [("leaf".to_string(), 0u32)].into_iter().collect();
     let mesh = match kind {
@@ -461,8 +461,8 @@ fn read_with(kind: &str, file: &Path) -> Result<String, sylva_gen::Error> {
         "gltf" => load_gltf(file, &map, NameSource::Material, true)?,
         "lsystem" => {
             let g = Grammar::from_file(file)?;
-            let word = g.expand(&[], 1, &Limits::default())?;
-            interpret(&word, &TurtleOptions::default())?.mesh
+            g.build(&[], 1, &Limits::default(), &TurtleOptions::default())?
+                .mesh
         }
         other => panic!("unknown reader kind `{other}`"),
     };

@@ -56,6 +56,98 @@ impl SpanIndex {
     }
 }
 
+/// Deepest YAML nesting an experiment may have (flow `[`/`{` plus block indentation levels).
+pub const MAX_YAML_DEPTH: usize = 64;
+
+/// A cheap, linear pre-scan for nesting deeper than `max`: flow collections (`[`, `{`) and
+/// block levels (increasing indentation, compact `- - -`), outside quoted scalars, comments and
+/// block scalars. Returns the 1-based (line, column) where the depth first exceeds `max`.
+///
+/// It runs before the YAML parsers, whose scanners are quadratic in the flow depth (150000
+/// nested `[` take minutes) and recursive. It may over-count a `[` inside a plain scalar,
+/// which only matters past `max` of them.
+pub fn too_deep(text: &str, max: usize) -> Option<(usize, usize)> {
+    let mut flow = 0usize;
+    // Indentation of each open block level.
+    let mut indents: Vec<usize> = Vec::new();
+    // Open quoted scalar: its quote character.
+    let mut quote: Option<char> = None;
+    // Inside a block scalar (`|`, `>`) whose parent line had this indentation.
+    let mut block_scalar: Option<usize> = None;
+    for (i, line) in text.lines().enumerate() {
+        let indent = line.len() - line.trim_start_matches(' ').len();
+        let rest = line.trim_start();
+        if let Some(parent) = block_scalar {
+            if rest.is_empty() || indent > parent {
+                continue;
+            }
+            block_scalar = None;
+        }
+        let mut block = indents.len();
+        if quote.is_none() && flow == 0 && !rest.is_empty() && !rest.starts_with('#') {
+            while indents.last().is_some_and(|&top| top > indent) {
+                indents.pop();
+            }
+            if indents.last().is_none_or(|&top| top < indent) {
+                indents.push(indent);
+            }
+            // Compact nested sequences `- - - x` open one level per dash.
+            let dashes = rest
+                .split(' ')
+                .take_while(|t| t.is_empty() || *t == "-")
+                .filter(|t| *t == "-")
+                .count();
+            block = indents.len() + dashes.saturating_sub(1);
+            if block > max {
+                return Some((i + 1, indent + 1));
+            }
+        }
+        let mut prev: Option<char> = None; // previous non-space character of the line
+        let mut chars = line.char_indices().peekable();
+        while let Some((at, c)) = chars.next() {
+            if let Some(q) = quote {
+                if q == '"' && c == '\\' {
+                    chars.next();
+                } else if c == q {
+                    if q == '\'' && chars.peek().is_some_and(|&(_, n)| n == '\'') {
+                        chars.next();
+                    } else {
+                        quote = None;
+                        prev = Some(c);
+                    }
+                }
+                continue;
+            }
+            if c == ' ' || c == '\t' {
+                continue;
+            }
+            let starts_value = prev.is_none_or(|p| ":-?[{,".contains(p));
+            match c {
+                '#' if prev.is_none() || line[..at].ends_with([' ', '\t']) => break,
+                '"' | '\'' if starts_value => quote = Some(c),
+                // In block context a flow collection starts only as a value.
+                '[' | '{' if flow > 0 || prev.is_none_or(|p| ":-?".contains(p)) => {
+                    flow += 1;
+                    if flow + block > max {
+                        return Some((i + 1, line[..at].chars().count() + 1));
+                    }
+                }
+                ']' | '}' if flow > 0 => flow -= 1,
+                '|' | '>' if flow == 0 && starts_value => {
+                    let tail = line[at + 1..].split('#').next().unwrap_or("").trim();
+                    if tail.chars().all(|t| "+-0123456789".contains(t)) {
+                        block_scalar = Some(indent);
+                        break;
+                    }
+                }
+                _ => {}
+            }
+            prev = Some(c);
+        }
+    }
+    None
+}
+
 /// The parent of a key path: `a.b[2]` → `a.b`, `a.b` → `a`, `a` → ``.
 pub fn parent(path: &str) -> &str {
     match path.rfind(['.', '[']) {
@@ -262,5 +354,46 @@ materials:
         assert_eq!(parent("a.b[2]"), "a.b");
         assert_eq!(parent("a.b"), "a");
         assert_eq!(parent("a"), "");
+    }
+}
+
+#[cfg(test)]
+mod depth_tests {
+    use super::too_deep;
+
+    #[test]
+    fn flow_and_block_depth_are_counted() {
+        assert_eq!(too_deep("a: [[1]]\n", 3), None);
+        assert_eq!(too_deep("a: [[[1]]]\n", 3), Some((1, 6)));
+        // Block level 1 (the key `a`) plus the flow levels.
+        assert_eq!(too_deep("a: {b: [{c: 1}]}\n", 4), None);
+        assert_eq!(too_deep("a: {b: [{c: [1]}]}\n", 4), Some((1, 13)));
+        let block = "a:\n  b:\n    c:\n      d: 1\n";
+        assert_eq!(too_deep(block, 4), None);
+        assert_eq!(too_deep(block, 3), Some((4, 7)));
+        assert_eq!(too_deep("- - - - x\n", 3), Some((1, 1)));
+        // Siblings and dedents do not add up.
+        assert_eq!(too_deep("a:\n  b: 1\nc:\n  d: 1\ne: [1]\n", 2), None);
+    }
+
+    #[test]
+    fn brackets_in_strings_comments_and_scalars_do_not_count() {
+        let text = "a: \"[[[[\"\nb: '[[[[ it''s'\nc: x[[[[\n# [[[[\nd: 1 # [[[[\ne: |\n  [[[[\n     [[[[\n";
+        assert_eq!(too_deep(text, 2), None);
+        // A multi-line quoted scalar.
+        assert_eq!(too_deep("a: \"x\n  [[[[ y\"\nb: [1]\n", 2), None);
+        // The bundled scenes are far from the limit.
+        for f in [
+            "default.yaml",
+            "forest385.yaml",
+            "oasis.yaml",
+            "sweeps/oasis-lut.yaml",
+        ] {
+            let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../../scenes")
+                .join(f);
+            let text = std::fs::read_to_string(&p).unwrap();
+            assert_eq!(too_deep(&text, 16), None, "{f}");
+        }
     }
 }

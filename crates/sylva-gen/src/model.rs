@@ -42,6 +42,11 @@ fn lookup(map: &MaterialMap, name: Option<&str>, what: &str, path: &Path) -> Res
 /// A missing or malformed file, a name missing from `map` (the message names it), or faces
 /// with no material when `by` is [`NameSource::Material`].
 pub fn load_obj(path: &Path, map: &MaterialMap, by: NameSource) -> Result<Mesh> {
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    check_obj(&String::from_utf8_lossy(&bytes), path)?;
     let opts = tobj::LoadOptions {
         triangulate: true,
         ignore_points: true,
@@ -87,6 +92,85 @@ pub fn load_obj(path: &Path, map: &MaterialMap, by: NameSource) -> Result<Mesh> 
     Ok(mesh)
 }
 
+/// A line-aware pre-scan of OBJ text for what tobj reports without a line or drops silently:
+/// non-finite vertex coordinates, faces of fewer than 3 vertices, and vertex indices out of
+/// range (0, past the last vertex, or relative before the first).
+fn check_obj(text: &str, path: &Path) -> Result<()> {
+    let err = |line: usize, message: String| Error::Parse {
+        path: path.to_path_buf(),
+        line,
+        message,
+    };
+    let is_element = |l: &str, tag: &str| {
+        l.strip_prefix(tag)
+            .is_some_and(|r| r.starts_with(|c: char| c.is_whitespace()))
+    };
+    let total = text
+        .lines()
+        .filter(|l| is_element(l.trim_start(), "v"))
+        .count();
+    let mut seen = 0usize;
+    for (i, raw) in text.lines().enumerate() {
+        let line = i + 1;
+        let l = raw.split('#').next().unwrap_or("").trim();
+        if is_element(l, "v") {
+            seen += 1;
+            for (axis, tok) in ["x", "y", "z"].iter().zip(l[1..].split_whitespace()) {
+                if let Ok(v) = tok.parse::<f64>() {
+                    if !(v as f32).is_finite() {
+                        return Err(err(
+                            line,
+                            format!("vertex {seen}: {axis} = `{tok}` is not a finite number"),
+                        ));
+                    }
+                }
+            }
+        } else if is_element(l, "f") {
+            let refs: Vec<&str> = l[1..].split_whitespace().collect();
+            if refs.len() < 3 {
+                return Err(err(
+                    line,
+                    format!(
+                        "a face needs at least 3 vertices, this one has {} (is the file \
+                         truncated?)",
+                        refs.len()
+                    ),
+                ));
+            }
+            for r in refs {
+                let v = r.split('/').next().unwrap_or("");
+                let Ok(k) = v.parse::<i64>() else {
+                    return Err(err(
+                        line,
+                        format!("face vertex `{r}`: `{v}` is not a vertex index"),
+                    ));
+                };
+                let ok = match k {
+                    0 => false,
+                    k if k > 0 => k as u64 <= total as u64,
+                    k => k.unsigned_abs() <= seen as u64,
+                };
+                if !ok {
+                    return Err(err(
+                        line,
+                        format!(
+                            "face vertex index {k} is out of range ({}; the file has {total} \
+                             vertices, indices start at 1, negative ones count back from the \
+                             last vertex read)",
+                            if k < 0 {
+                                format!("{seen} vertices read before this line")
+                            } else {
+                                format!("valid: 1..={total}")
+                            }
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 fn stem(path: &Path) -> String {
     path.file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -105,8 +189,7 @@ pub fn load_gltf(
     by: NameSource,
     y_up_to_z_up: bool,
 ) -> Result<Mesh> {
-    let (doc, buffers, _) =
-        gltf::import(path).map_err(|e| Error::Invalid(format!("{}: {e}", path.display())))?;
+    let (doc, buffers) = import_gltf(path)?;
     let scene = doc
         .default_scene()
         .or_else(|| doc.scenes().next())
@@ -126,7 +209,16 @@ pub fn load_gltf(
         ..Mesh::default()
     };
     let mut stack: Vec<(gltf::Node, Mat4)> = scene.nodes().map(|n| (n, root)).collect();
+    let mut visits = 0usize;
     while let Some((node, parent)) = stack.pop() {
+        visits += 1;
+        if visits > MAX_GLTF_NODE_VISITS {
+            return Err(Error::Invalid(format!(
+                "{}: the node hierarchy has a cycle or more than {MAX_GLTF_NODE_VISITS} node \
+                 instances",
+                path.display()
+            )));
+        }
         let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
         if let Some(m) = node.mesh() {
             for prim in m.primitives() {
@@ -174,6 +266,151 @@ pub fn load_gltf(
         stack.extend(node.children().map(|c| (c, world)));
     }
     Ok(mesh)
+}
+
+/// Most nodes a glTF scene may instance (a node reached twice counts twice); a cycle of
+/// children reaches this instead of looping.
+const MAX_GLTF_NODE_VISITS: usize = 1_000_000;
+
+/// Reads a glTF document and its buffers (not its images), checking first what the `gltf`
+/// crate would panic on or report without naming the file: every index into the accessors,
+/// buffer views, buffers, meshes, materials, nodes and scenes, and every external buffer file.
+fn import_gltf(path: &Path) -> Result<(gltf::Document, Vec<gltf::buffer::Data>)> {
+    let bad = |m: String| Error::Invalid(format!("{}: {m}", path.display()));
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let gltf::Gltf { document, blob } =
+        gltf::Gltf::from_slice_without_validation(&bytes).map_err(|e| bad(e.to_string()))?;
+    let root = document.into_json();
+    check_gltf_indices(&root).map_err(bad)?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    for (i, b) in root.buffers.iter().enumerate() {
+        if let Some(uri) = b.uri.as_deref() {
+            if uri.starts_with("data:") || uri.contains("://") {
+                continue;
+            }
+            let file = base.join(uri);
+            if !file.is_file() {
+                return Err(bad(format!(
+                    "buffer {i} is the file `{uri}`, which does not exist (looked for {})",
+                    file.display()
+                )));
+            }
+        }
+    }
+    // The gltf crate's validation indexes arrays unchecked in places (gltf-json 1.4.1,
+    // mesh.rs); the checks above cover what is known, this catches the rest.
+    let document = std::panic::catch_unwind(move || gltf::Document::from_json(root))
+        .map_err(|_| bad("malformed glTF (the gltf crate's validation failed)".into()))?
+        .map_err(|e| bad(format!("invalid glTF: {e}")))?;
+    let buffers = gltf::import_buffers(&document, Some(base), blob).map_err(|e| {
+        let which = match &e {
+            gltf::Error::BufferLength { buffer, .. } => {
+                let uri = document
+                    .buffers()
+                    .nth(*buffer)
+                    .and_then(|b| match b.source() {
+                        gltf::buffer::Source::Uri(u) if !u.starts_with("data:") => {
+                            Some(format!(" (`{u}`)"))
+                        }
+                        _ => None,
+                    })
+                    .unwrap_or_default();
+                format!("buffer {buffer}{uri}: ")
+            }
+            _ => String::new(),
+        };
+        bad(format!("{which}{e}"))
+    })?;
+    Ok((document, buffers))
+}
+
+/// Every index of the glTF JSON is within its array.
+fn check_gltf_indices(root: &gltf::json::Root) -> std::result::Result<(), String> {
+    let check = |what: &str, i: usize, len: usize, array: &str| {
+        if i < len {
+            Ok(())
+        } else {
+            Err(format!(
+                "{what} refers to {array} {i}, but the file has {len} {array}s"
+            ))
+        }
+    };
+    for (a, acc) in root.accessors.iter().enumerate() {
+        if let Some(v) = acc.buffer_view {
+            check(
+                &format!("accessor {a}"),
+                v.value(),
+                root.buffer_views.len(),
+                "buffer view",
+            )?;
+        }
+    }
+    for (v, view) in root.buffer_views.iter().enumerate() {
+        check(
+            &format!("buffer view {v}"),
+            view.buffer.value(),
+            root.buffers.len(),
+            "buffer",
+        )?;
+    }
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            let what = format!("mesh {m} primitive {p}");
+            for (sem, acc) in &prim.attributes {
+                let name = match sem {
+                    gltf::json::validation::Checked::Valid(s) => s.to_string(),
+                    gltf::json::validation::Checked::Invalid => "an unknown attribute".into(),
+                };
+                check(
+                    &format!("{what} attribute {name}"),
+                    acc.value(),
+                    root.accessors.len(),
+                    "accessor",
+                )?;
+            }
+            if let Some(i) = prim.indices {
+                check(
+                    &format!("{what} indices"),
+                    i.value(),
+                    root.accessors.len(),
+                    "accessor",
+                )?;
+            }
+            if let Some(i) = prim.material {
+                check(&what, i.value(), root.materials.len(), "material")?;
+            }
+            for t in prim.targets.iter().flatten() {
+                for acc in [t.positions, t.normals, t.tangents].into_iter().flatten() {
+                    check(
+                        &format!("{what} morph target"),
+                        acc.value(),
+                        root.accessors.len(),
+                        "accessor",
+                    )?;
+                }
+            }
+        }
+    }
+    for (n, node) in root.nodes.iter().enumerate() {
+        if let Some(m) = node.mesh {
+            check(&format!("node {n}"), m.value(), root.meshes.len(), "mesh")?;
+        }
+        for c in node.children.iter().flatten() {
+            check(&format!("node {n}"), c.value(), root.nodes.len(), "node")?;
+        }
+    }
+    for (s, scene) in root.scenes.iter().enumerate() {
+        for n in &scene.nodes {
+            check(&format!("scene {s}"), n.value(), root.nodes.len(), "node")?;
+        }
+    }
+    if let Some(s) = root.scene {
+        check("the default scene", s.value(), root.scenes.len(), "scene")?;
+    }
+    Ok(())
 }
 
 /// The transform of one instance of a model whose bounds (in its own frame, origin at its

@@ -18,9 +18,13 @@ use spade::{DelaunayTriangulation, FloatTriangulation, HasPosition, Point2, Tria
 use std::path::Path;
 use sylva_scene::Mesh;
 
-pub use asc::read_asc;
-pub use geotiff::read_geotiff;
-pub use xyz::read_xyz;
+pub use asc::{read_asc, read_asc_limited};
+pub use geotiff::{read_geotiff, read_geotiff_limited};
+pub use xyz::{read_xyz, read_xyz_limited};
+
+/// Default budget of DEM cells (grid cells or points) a reader accepts: 2.5·10⁷, a 5000 × 5000
+/// grid (about 0.6 GB of points before triangulation, 5·10⁷ ground triangles).
+pub const MAX_DEM_CELLS: u64 = 25_000_000;
 
 #[derive(Clone, Copy, Debug)]
 struct GroundPoint {
@@ -103,17 +107,27 @@ impl Terrain {
     /// `.xyz`/`.csv`/`.txt`/`.pts` (points), and triangulates it.
     ///
     /// # Errors
-    /// An unknown extension, the readers' errors, or [`Terrain::from_points`]'s.
+    /// An unknown extension, the readers' errors, or [`Terrain::from_points`]'s. As
+    /// [`Terrain::from_file_limited`] with [`MAX_DEM_CELLS`].
     pub fn from_file(path: &Path) -> Result<Terrain> {
+        Terrain::from_file_limited(path, MAX_DEM_CELLS)
+    }
+
+    /// Reads and triangulates a DEM as [`Terrain::from_file`] does, with a budget of
+    /// `max_cells` grid cells or points, checked before the readers take memory for them.
+    ///
+    /// # Errors
+    /// As [`Terrain::from_file`], and a DEM over `max_cells`.
+    pub fn from_file_limited(path: &Path, max_cells: u64) -> Result<Terrain> {
         let ext = path
             .extension()
             .and_then(|e| e.to_str())
             .unwrap_or("")
             .to_ascii_lowercase();
         let points = match ext.as_str() {
-            "asc" => read_asc(path)?,
-            "tif" | "tiff" => read_geotiff(path)?,
-            "xyz" | "csv" | "txt" | "pts" => read_xyz(path)?,
+            "asc" => read_asc_limited(path, max_cells)?,
+            "tif" | "tiff" => read_geotiff_limited(path, max_cells)?,
+            "xyz" | "csv" | "txt" | "pts" => read_xyz_limited(path, max_cells)?,
             _ => {
                 return Err(Error::Invalid(format!(
                     "{}: unknown DEM format `.{ext}` (use .asc, .tif, .xyz, .csv or .txt)",

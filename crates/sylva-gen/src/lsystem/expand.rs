@@ -158,7 +158,8 @@ impl Grammar {
 fn push(out: &mut Vec<Module>, m: Module, limits: &Limits, name: &str, step: usize) -> Result<()> {
     if out.len() >= limits.max_symbols {
         return Err(Error::Invalid(format!(
-            "{name}: the word grew past the limit of {} modules at iteration {step}",
+            "{name}: the word grew past the limit of {} modules at iteration {step} (raise it \
+             with `limits: {{max_lsystem_modules: N}}` in the experiment)",
             limits.max_symbols
         )));
     }

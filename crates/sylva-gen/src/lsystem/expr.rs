@@ -158,15 +158,25 @@ pub(crate) struct ParseError {
     pub(crate) message: String,
 }
 
+/// Deepest nesting of an expression: parentheses, function calls, unary signs and `**`
+/// chains while parsing, and the height of the expression tree (so that evaluating and
+/// dropping it cannot overflow the stack either).
+pub(crate) const MAX_EXPR_DEPTH: usize = 256;
+
+/// A parsed sub-expression and the height of its tree.
+type Parsed = Result<(Expr, usize), ParseError>;
+
 /// A cursor over one line of grammar text.
 pub(crate) struct Cursor<'a> {
     pub(crate) src: &'a str,
     pub(crate) pos: usize,
+    /// Current nesting of the recursive-descent parser (see [`MAX_EXPR_DEPTH`]).
+    depth: usize,
 }
 
 impl<'a> Cursor<'a> {
     pub(crate) fn new(src: &'a str, pos: usize) -> Self {
-        Cursor { src, pos }
+        Cursor { src, pos, depth: 0 }
     }
 
     pub(crate) fn skip_ws(&mut self) {
@@ -243,14 +253,49 @@ impl<'a> Cursor<'a> {
         &mut self,
         lookup: &dyn Fn(&str) -> Option<Var>,
     ) -> Result<Expr, ParseError> {
-        self.binary(0, lookup)
+        self.nested(lookup).map(|(e, _)| e)
     }
 
-    fn binary(
-        &mut self,
-        level: usize,
-        lookup: &dyn Fn(&str) -> Option<Var>,
-    ) -> Result<Expr, ParseError> {
+    fn too_deep<T>(&self) -> Result<T, ParseError> {
+        self.error(format!(
+            "the expression is nested deeper than {MAX_EXPR_DEPTH} levels (parentheses, \
+             operators, signs or calls); simplify it"
+        ))
+    }
+
+    /// An error when a tree of height `h` is too deep.
+    fn check_height(&self, h: usize) -> Result<(), ParseError> {
+        if h > MAX_EXPR_DEPTH {
+            return self.too_deep();
+        }
+        Ok(())
+    }
+
+    /// A full expression one nesting level down, with the depth guard around it.
+    fn nested(&mut self, lookup: &dyn Fn(&str) -> Option<Var>) -> Parsed {
+        self.depth += 1;
+        if self.depth > MAX_EXPR_DEPTH {
+            self.depth -= 1;
+            return self.too_deep();
+        }
+        let r = self.binary(0, lookup);
+        self.depth -= 1;
+        r
+    }
+
+    /// A unary expression one nesting level down (after a sign or `**`), depth-guarded.
+    fn nested_unary(&mut self, lookup: &dyn Fn(&str) -> Option<Var>) -> Parsed {
+        self.depth += 1;
+        if self.depth > MAX_EXPR_DEPTH {
+            self.depth -= 1;
+            return self.too_deep();
+        }
+        let r = self.unary(lookup);
+        self.depth -= 1;
+        r
+    }
+
+    fn binary(&mut self, level: usize, lookup: &dyn Fn(&str) -> Option<Var>) -> Parsed {
         // Precedence levels, loosest first.
         const LEVELS: [&[(&str, BinOp)]; 5] = [
             &[("||", BinOp::Or)],
@@ -269,7 +314,7 @@ impl<'a> Cursor<'a> {
         if level == LEVELS.len() {
             return self.unary(lookup);
         }
-        let mut lhs = self.binary(level + 1, lookup)?;
+        let (mut lhs, mut height) = self.binary(level + 1, lookup)?;
         'outer: loop {
             self.skip_ws();
             for (tok, op) in LEVELS[level] {
@@ -279,38 +324,46 @@ impl<'a> Cursor<'a> {
                 }
                 if self.src[self.pos..].starts_with(tok) {
                     self.pos += tok.len();
-                    let rhs = self.binary(level + 1, lookup)?;
+                    let (rhs, h) = self.binary(level + 1, lookup)?;
+                    height = height.max(h) + 1;
+                    self.check_height(height)?;
                     lhs = Expr::Bin(*op, Box::new(lhs), Box::new(rhs));
                     continue 'outer;
                 }
             }
-            return Ok(lhs);
+            return Ok((lhs, height));
         }
     }
 
-    fn unary(&mut self, lookup: &dyn Fn(&str) -> Option<Var>) -> Result<Expr, ParseError> {
+    fn unary(&mut self, lookup: &dyn Fn(&str) -> Option<Var>) -> Parsed {
         self.skip_ws();
         if self.src[self.pos..].starts_with("!=") {
             return self.error("expected an expression, found `!=`");
         }
         if self.eat("-") {
-            return Ok(Expr::Neg(Box::new(self.unary(lookup)?)));
+            let (e, h) = self.nested_unary(lookup)?;
+            self.check_height(h + 1)?;
+            return Ok((Expr::Neg(Box::new(e)), h + 1));
         }
         if self.eat("+") {
-            return self.unary(lookup);
+            return self.nested_unary(lookup);
         }
         if self.eat("!") {
-            return Ok(Expr::Not(Box::new(self.unary(lookup)?)));
+            let (e, h) = self.nested_unary(lookup)?;
+            self.check_height(h + 1)?;
+            return Ok((Expr::Not(Box::new(e)), h + 1));
         }
-        let base = self.primary(lookup)?;
+        let (base, hb) = self.primary(lookup)?;
         if self.eat("**") {
-            let exp = self.unary(lookup)?;
-            return Ok(Expr::Bin(BinOp::Pow, Box::new(base), Box::new(exp)));
+            let (exp, he) = self.nested_unary(lookup)?;
+            let h = hb.max(he) + 1;
+            self.check_height(h)?;
+            return Ok((Expr::Bin(BinOp::Pow, Box::new(base), Box::new(exp)), h));
         }
-        Ok(base)
+        Ok((base, hb))
     }
 
-    fn primary(&mut self, lookup: &dyn Fn(&str) -> Option<Var>) -> Result<Expr, ParseError> {
+    fn primary(&mut self, lookup: &dyn Fn(&str) -> Option<Var>) -> Parsed {
         self.skip_ws();
         let start = self.pos;
         match self.peek() {
@@ -332,14 +385,14 @@ impl<'a> Cursor<'a> {
                 match rest[..end].parse::<f64>() {
                     Ok(v) => {
                         self.pos += end;
-                        Ok(Expr::Num(v))
+                        Ok((Expr::Num(v), 1))
                     }
                     Err(_) => self.error(format!("`{}` is not a number", &rest[..end])),
                 }
             }
             Some('(') => {
                 self.bump();
-                let e = self.expr(lookup)?;
+                let e = self.nested(lookup)?;
                 self.expect(")")?;
                 Ok(e)
             }
@@ -356,9 +409,12 @@ impl<'a> Cursor<'a> {
                     };
                     self.bump();
                     let mut args = Vec::new();
+                    let mut height = 0;
                     if !self.eat(")") {
                         loop {
-                            args.push(self.expr(lookup)?);
+                            let (a, h) = self.nested(lookup)?;
+                            height = height.max(h);
+                            args.push(a);
                             if self.eat(")") {
                                 break;
                             }
@@ -372,13 +428,14 @@ impl<'a> Cursor<'a> {
                             args.len()
                         ));
                     }
-                    return Ok(Expr::Call(f, args));
+                    self.check_height(height + 1)?;
+                    return Ok((Expr::Call(f, args), height + 1));
                 }
                 if name == "pi" {
-                    return Ok(Expr::Num(std::f64::consts::PI));
+                    return Ok((Expr::Num(std::f64::consts::PI), 1));
                 }
                 match lookup(name) {
-                    Some(v) => Ok(Expr::Var(v)),
+                    Some(v) => Ok((Expr::Var(v), 1)),
                     None => {
                         self.pos = start;
                         self.error(format!(

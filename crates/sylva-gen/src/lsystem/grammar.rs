@@ -146,6 +146,35 @@ impl Grammar {
         Grammar::parse(&text, &path.display().to_string())
     }
 
+    /// The grammar's name (its file name or label), as errors give it.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Expands the grammar ([`Grammar::expand`]) and draws the word with the turtle
+    /// ([`super::interpret`]); an error of the turtle names the grammar.
+    ///
+    /// # Errors
+    /// [`Grammar::expand`]'s and [`super::interpret`]'s, the latter prefixed with the
+    /// grammar's name.
+    pub fn build(
+        &self,
+        overrides: &[(&str, f64)],
+        seed: u64,
+        limits: &super::Limits,
+        turtle: &super::TurtleOptions,
+    ) -> Result<super::TurtleOutput> {
+        let word = self.expand(overrides, seed, limits)?;
+        super::interpret(&word, turtle).map_err(|e| match e {
+            Error::Invalid(m) => Error::Invalid(format!(
+                "{}: in the word it derives ({} modules): {m}",
+                self.name,
+                word.0.len()
+            )),
+            other => other,
+        })
+    }
+
     /// The names of the grammar's parameters, in declaration order.
     pub fn param_names(&self) -> impl Iterator<Item = &str> {
         self.params.iter().map(|(n, _)| n.as_str())
@@ -209,7 +238,12 @@ fn production(
     };
     let head = &line[..arrow];
     let mut c = Cursor::new(head, start);
-    let symbol = c.bump().expect("the line is not blank");
+    let Some(symbol) = c.bump() else {
+        return Err(ParseError {
+            at: start,
+            message: "a production needs a predecessor symbol before `->` (e.g. `A -> F A`)".into(),
+        });
+    };
     if !(symbol.is_ascii_alphabetic() || TURTLE_SYMBOLS.contains(symbol))
         || symbol == '['
         || symbol == ']'

@@ -287,3 +287,81 @@ fn bundled_grammars_parse_and_draw() {
         .to_string()
         .contains("missing.lsys"));
 }
+
+/// The message of a parse error of `text`, with its line and column.
+fn parse_error(text: &str) -> (usize, usize, String) {
+    match Grammar::parse(text, "t.lsys") {
+        Err(Error::Grammar {
+            line,
+            column,
+            message,
+            ..
+        }) => (line, column, message),
+        other => panic!("expected a grammar error, got {other:?}"),
+    }
+}
+
+#[test]
+fn a_production_without_predecessor_is_an_error() {
+    // Fuzz crash f032d348 and its minimised form: a line starting with `->`.
+    let (line, _, m) = parse_error("axiom: F\n-> F\n");
+    assert_eq!(line, 2);
+    assert!(m.contains("predecessor"), "{m}");
+    let (line, col, m) = parse_error(" ->(00.08, 0.=");
+    assert_eq!((line, col), (1, 2));
+    assert!(m.contains("predecessor"), "{m}");
+}
+
+#[test]
+fn expression_nesting_is_bounded() {
+    use super::expr::MAX_EXPR_DEPTH;
+    let nest = |n: usize| format!("axiom: F({}1{})", "(".repeat(n), ")".repeat(n));
+    // Well inside the limit: parses and evaluates.
+    assert_eq!(derive(&nest(100), 0), "F(1)");
+    for text in [
+        nest(20_000),
+        format!("axiom: F({}1)", "-".repeat(50_000)),
+        format!("axiom: F({}1)", "!".repeat(50_000)),
+        format!("axiom: F(1{})", "**1".repeat(50_000)),
+        format!("axiom: F({}1{})", "sin(".repeat(5_000), ")".repeat(5_000)),
+        // A left-deep operator chain: shallow to parse, deep as a tree.
+        format!("axiom: F(1{})", "+1".repeat(50_000)),
+    ] {
+        let (line, _, m) = parse_error(&text);
+        assert_eq!(line, 1);
+        assert!(m.contains(&format!("deeper than {MAX_EXPR_DEPTH}")), "{m}");
+    }
+    // Signs and chains up to the limit are fine.
+    assert_eq!(
+        derive(&format!("axiom: F({}1)", "-".repeat(200)), 0),
+        "F(1)"
+    );
+    assert_eq!(
+        derive(&format!("axiom: F(0{})", "+1".repeat(200)), 0),
+        "F(200)"
+    );
+}
+
+#[test]
+fn build_names_the_grammar_in_turtle_errors() {
+    let g = Grammar::parse("axiom: F(0/0)\n", "plant.lsys").unwrap();
+    let e = g
+        .build(&[], 0, &Limits::default(), &TurtleOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("plant.lsys: "), "{e}");
+    assert!(e.contains("not finite"), "{e}");
+    let g = Grammar::parse("axiom: F]\n", "plant.lsys").unwrap();
+    let e = g
+        .build(&[], 0, &Limits::default(), &TurtleOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("plant.lsys: ") && e.contains(']'), "{e}");
+    // And a grammar that draws builds as expand + interpret do.
+    let g = Grammar::parse("axiom: !(0.1)F(2)\n", "plant.lsys").unwrap();
+    let opts = TurtleOptions::default();
+    let out = g.build(&[], 3, &Limits::default(), &opts).unwrap();
+    let word = g.expand(&[], 3, &Limits::default()).unwrap();
+    assert_eq!(out, interpret(&word, &opts).unwrap());
+    assert_eq!(g.name(), "plant.lsys");
+}

@@ -151,3 +151,114 @@ fn instances_rotate_scale_and_stand_on_the_ground() {
     };
     assert!(instance_transform(&flat, &p, 0.0).is_err());
 }
+
+/// The error of loading OBJ `text` (grouped by names `o`), as text.
+fn obj_err(text: &str) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("bad.obj");
+    std::fs::write(&p, text).unwrap();
+    let map: MaterialMap = [("g".to_string(), 0)].into();
+    load_obj(&p, &map, NameSource::Group)
+        .unwrap_err()
+        .to_string()
+}
+
+#[test]
+fn obj_errors_name_the_file_and_line() {
+    let verts = "o g\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n";
+    let e = obj_err(&format!("{verts}f 1 2 3\nf 1 3"));
+    assert!(
+        e.contains("bad.obj:7: a face needs at least 3 vertices, this one has 2"),
+        "{e}"
+    );
+    let e = obj_err(&format!("{verts}f 1 2 99\n"));
+    assert!(
+        e.contains("bad.obj:6: face vertex index 99 is out of range") && e.contains("1..=4"),
+        "{e}"
+    );
+    let e = obj_err(&format!("{verts}f 0 1 2\n"));
+    assert!(e.contains("bad.obj:6: face vertex index 0"), "{e}");
+    let e = obj_err("o g\nv 0 0 0\nf -1 -2 -3\nv 1 0 0\nv 0 1 0\n");
+    assert!(
+        e.contains("bad.obj:3: face vertex index -2") && e.contains("1 vertices read"),
+        "{e}"
+    );
+    let e = obj_err("o g\nv 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n");
+    assert!(
+        e.contains("bad.obj:3: vertex 2: y = `nan` is not a finite number"),
+        "{e}"
+    );
+    let e = obj_err("o g\nv 0 0 1e39\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    assert!(e.contains("bad.obj:2: vertex 1: z = `1e39`"), "{e}");
+    let e = obj_err(&format!("{verts}f 1/1 x/2 3\n"));
+    assert!(e.contains("bad.obj:6: face vertex `x/2`"), "{e}");
+    // Texture and normal indices, comments and relative indices are fine.
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("ok.obj");
+    std::fs::write(
+        &p,
+        format!("{verts}vt 0 0\n# tri\nf 1/1 2/1 3/1\nf -1 -2 -3\n"),
+    )
+    .unwrap();
+    let map: MaterialMap = [("g".to_string(), 0)].into();
+    assert_eq!(
+        load_obj(&p, &map, NameSource::Group)
+            .unwrap()
+            .triangles
+            .len(),
+        2
+    );
+}
+
+#[test]
+fn gltf_bad_indices_and_missing_buffers_are_errors_naming_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = std::fs::read_to_string(gltf_file(dir.path())).unwrap();
+    let map: MaterialMap = [("leafy".to_string(), 3)].into();
+    let load = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        load_gltf(&p, &map, NameSource::Material, false)
+            .unwrap_err()
+            .to_string()
+    };
+    // The fuzz crash: POSITION names accessor 1 of 1 (gltf-json indexes it unchecked).
+    let e = load(
+        "a.gltf",
+        &good.replace(r#""POSITION":0"#, r#""POSITION":1"#),
+    );
+    assert!(
+        e.contains("a.gltf: mesh 0 primitive 0 attribute POSITION refers to accessor 1, but the file has 1 accessors"),
+        "{e}"
+    );
+    let e = load(
+        "b.gltf",
+        &good.replace(r#""bufferView":0"#, r#""bufferView":5"#),
+    );
+    assert!(
+        e.contains("b.gltf: accessor 0 refers to buffer view 5"),
+        "{e}"
+    );
+    let e = load("c.gltf", &good.replace(r#""mesh":0"#, r#""mesh":2"#));
+    assert!(e.contains("c.gltf: node 1 refers to mesh 2"), "{e}");
+    let e = load(
+        "d.gltf",
+        &good.replace(r#""children":[1]"#, r#""children":[0]"#),
+    );
+    assert!(e.contains("d.gltf: the node hierarchy has a cycle"), "{e}");
+    let uri = good
+        .split(r#""uri":""#)
+        .nth(1)
+        .and_then(|s| s.split('"').next())
+        .unwrap()
+        .to_string();
+    let e = load("e.gltf", &good.replace(&uri, "missing.bin"));
+    assert!(
+        e.contains("e.gltf: buffer 0 is the file `missing.bin`, which does not exist"),
+        "{e}"
+    );
+    // An external buffer that exists but is short names the buffer.
+    std::fs::write(dir.path().join("short.bin"), [0u8; 8]).unwrap();
+    let e = load("f.gltf", &good.replace(&uri, "short.bin"));
+    assert!(e.contains("f.gltf: buffer 0 (`short.bin`)"), "{e}");
+}

@@ -82,10 +82,10 @@ pub(crate) fn parse_csv(text: &str, path: &Path) -> Result<Vec<Placed>> {
             if f.is_empty() {
                 return Ok(None);
             }
-            f.parse::<f64>()
+            let v = f
+                .parse::<f64>()
                 .ok()
                 .filter(|v| v.is_finite())
-                .map(Some)
                 .ok_or_else(|| {
                     err(
                         line,
@@ -95,7 +95,20 @@ pub(crate) fn parse_csv(text: &str, path: &Path) -> Result<Vec<Placed>> {
                             CSV_COLUMNS[c]
                         ),
                     )
-                })
+                })?;
+            // Scenes hold single-precision coordinates: a value beyond f32 would become ∞.
+            if !(v as f32).is_finite() {
+                return Err(err(
+                    line,
+                    format!(
+                        "column {} (`{}`): `{f}` is not finite in single precision (the scene's \
+                         coordinates are f32, at most ±3.4e38)",
+                        k + 1,
+                        CSV_COLUMNS[c]
+                    ),
+                ));
+            }
+            Ok(Some(v))
         };
         let required = |c: usize| -> Result<f64> {
             num(c)?.ok_or_else(|| {

@@ -41,7 +41,9 @@ pub(super) fn random(
         )));
     }
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut out: Vec<Placed> = Vec::with_capacity(count);
+    // The caller bounds `count` (the experiment's instance budget); memory still grows only
+    // as points are placed, so a huge count fails by running out of darts, not by aborting.
+    let mut out: Vec<Placed> = Vec::with_capacity(count.min(1 << 16));
     let mut grid = Grid::new(w, h, d, count, periodic);
     let mut failures = 0usize;
     while out.len() < count {

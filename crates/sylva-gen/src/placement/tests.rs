@@ -281,3 +281,31 @@ fn less_and_dart_lists_equal_the_csv() {
         .to_string()
         .contains("d.txt:1"));
 }
+
+#[test]
+fn csv_values_must_fit_single_precision() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(&dir, "trees.csv", "x,y\n1,2\n1e300,3\n");
+    let e = from_csv(&p).unwrap_err().to_string();
+    assert!(
+        e.contains("trees.csv:3: column 1 (`x`): `1e300` is not finite in single precision"),
+        "{e}"
+    );
+    let p = write(&dir, "ok.csv", "x,y\n3e38,-3e38\n");
+    assert_eq!(from_csv(&p).unwrap()[0].xy, [3e38, -3e38]);
+}
+
+#[test]
+fn a_huge_random_count_does_not_allocate_up_front() {
+    // Far more points than the extent can take at this distance: refused by the packing
+    // bound, and with no distance the vector only grows as points are placed (the
+    // experiment's instance budget bounds `count` before this is called).
+    let e = random([[0.0, 1.0], [0.0, 1.0]], 1 << 40, 0.5, false, 1).unwrap_err();
+    assert!(e.to_string().contains("cannot be 0.5 m apart"), "{e}");
+    assert_eq!(
+        random([[0.0, 1.0], [0.0, 1.0]], 3, 0.0, false, 1)
+            .unwrap()
+            .len(),
+        3
+    );
+}

@@ -14,8 +14,19 @@ use tiff::tags::Tag;
 ///
 /// # Errors
 /// A missing file, an undecodable or multi-band image, missing georeferencing tags, or a
-/// nodata/NaN pixel (named by row and column; no fill).
+/// nodata/NaN pixel (named by row and column; no fill). As [`read_geotiff_limited`] with
+/// [`super::MAX_DEM_CELLS`].
 pub fn read_geotiff(path: &Path) -> Result<Vec<[f64; 3]>> {
+    read_geotiff_limited(path, super::MAX_DEM_CELLS)
+}
+
+/// Reads a GeoTIFF as [`read_geotiff`] does, refusing an image of more than `max_cells`
+/// pixels before it is decoded.
+///
+/// # Errors
+/// As [`read_geotiff`], and an image over `max_cells` pixels (the message says how to raise
+/// the limit).
+pub fn read_geotiff_limited(path: &Path, max_cells: u64) -> Result<Vec<[f64; 3]>> {
     let file = std::fs::File::open(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
@@ -24,6 +35,13 @@ pub fn read_geotiff(path: &Path) -> Result<Vec<[f64; 3]>> {
     let mut dec =
         Decoder::new(std::io::BufReader::new(file)).map_err(|e| bad(format!("not a TIFF: {e}")))?;
     let (w, h) = dec.dimensions().map_err(|e| bad(e.to_string()))?;
+    let cells = u64::from(w) * u64::from(h);
+    if cells > max_cells {
+        return Err(bad(format!(
+            "the {w} × {h} image has {cells} pixels, more than the DEM cell limit of {max_cells} \
+             (raise it with `limits: {{max_dem_cells: N}}` in the experiment)"
+        )));
+    }
     let color = dec.colortype().map_err(|e| bad(e.to_string()))?;
     if !matches!(color, tiff::ColorType::Gray(_)) {
         return Err(bad(format!(
@@ -55,7 +73,7 @@ pub fn read_geotiff(path: &Path) -> Result<Vec<[f64; 3]>> {
         .and_then(|s| s.trim_matches(char::from(0)).trim().parse().ok());
     let data: Vec<f64> = match dec
         .read_image()
-        .map_err(|e| bad(format!("cannot decode: {e}")))?
+        .map_err(|e| bad(format!("cannot decode the {w} × {h} image: {e}")))?
     {
         DecodingResult::U8(v) => v.into_iter().map(f64::from).collect(),
         DecodingResult::U16(v) => v.into_iter().map(f64::from).collect(),

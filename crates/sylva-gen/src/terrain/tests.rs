@@ -253,3 +253,117 @@ fn holes_and_bad_input_are_errors() {
         .to_string()
         .contains("outside"));
 }
+
+/// The error of reading `text` as `name` with `read`.
+fn read_err(name: &str, text: &str, read: impl Fn(&Path) -> Result<Vec<[f64; 3]>>) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join(name);
+    std::fs::write(&p, text).unwrap();
+    read(&p).unwrap_err().to_string()
+}
+
+const ASC_TAIL: &str = "xllcorner 0\nyllcorner 0\ncellsize 1\n1 2\n3 4\n";
+
+#[test]
+fn asc_header_counts_must_be_whole_positive_and_within_budget() {
+    let asc = |h: &str| read_err("dem.asc", &format!("{h}{ASC_TAIL}"), read_asc);
+    let e = asc("ncols 4.5\nnrows 1\n");
+    assert!(
+        e.contains("dem.asc:1: ncols must be a whole number") && e.contains("4.5"),
+        "{e}"
+    );
+    let e = asc("nrows 2\nncols 0\n");
+    assert!(e.contains("dem.asc:2: ncols must be a whole number"), "{e}");
+    // The fuzz crash: 4.4e38 saturated to usize::MAX and ncols × nrows overflowed.
+    let e = asc("ncols 4.4e38\nnrows 2\n");
+    assert!(
+        e.contains("dem.asc:1: ncols 4.4e38 exceeds the DEM cell limit"),
+        "{e}"
+    );
+    // 1e10 cells over a 4-value file: refused before any allocation, by the value count.
+    let e = asc("ncols 100000\nnrows 100000\n");
+    assert!(
+        e.contains("4 values, expected ncols × nrows = 10000000000"),
+        "{e}"
+    );
+    // The budget itself, and raising it.
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("dem.asc");
+    std::fs::write(&p, format!("ncols 2\nnrows 2\n{ASC_TAIL}")).unwrap();
+    let e = read_asc_limited(&p, 3).unwrap_err().to_string();
+    assert!(
+        e.contains("dem.asc:2: ncols × nrows = 4 cells exceeds the DEM cell limit of 3")
+            && e.contains("max_dem_cells"),
+        "{e}"
+    );
+    assert_eq!(read_asc_limited(&p, 4).unwrap().len(), 4);
+    assert!(Terrain::from_file_limited(&p, 3).is_err());
+    assert_eq!(Terrain::from_file_limited(&p, 4).unwrap().num_points(), 4);
+}
+
+#[test]
+fn asc_header_values_must_be_finite() {
+    let text = "ncols 2\nnrows 2\nxllcorner nan\nyllcorner 0\ncellsize 1\n1 2\n3 4\n";
+    let e = read_err("dem.asc", text, read_asc);
+    assert!(
+        e.contains("dem.asc:3: header `xllcorner` must be a finite number"),
+        "{e}"
+    );
+    let text = "ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize inf\n1 2\n3 4\n";
+    let e = read_err("dem.asc", text, read_asc);
+    assert!(e.contains("dem.asc:5: header `cellsize`"), "{e}");
+    let text = "ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize -1\n1 2\n3 4\n";
+    let e = read_err("dem.asc", text, read_asc);
+    assert!(
+        e.contains("dem.asc:5: cellsize") && e.contains("positive"),
+        "{e}"
+    );
+    // A NaN nodata value is allowed (NaN cells are holes anyway).
+    let text =
+        "ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\nnodata_value nan\n1 2\n3 4\n";
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("dem.asc");
+    std::fs::write(&p, text).unwrap();
+    assert_eq!(read_asc(&p).unwrap().len(), 4);
+}
+
+#[test]
+fn xyz_rejects_non_finite_values_and_duplicates_with_lines() {
+    let e = read_err("dem.xyz", "x y z\n0 0 1\n1 0 1\n2 2 nan\n", read_xyz);
+    assert!(e.contains("dem.xyz:4: height NaN is not finite"), "{e}");
+    let e = read_err("dem.xyz", "0 0 1\ninf 0 1\n", read_xyz);
+    assert!(e.contains("dem.xyz:2: x inf is not finite"), "{e}");
+    let text = "0 0 1\n5 5 1\n9 0 2\n\n# c\n5 5 3\n0 9 1\n";
+    let e = read_err("dem.xyz", text, read_xyz);
+    assert!(
+        e.contains(
+            "dem.xyz:6: two points at (5, 5) have different heights 1 (line 2) and 3 (line 6)"
+        ),
+        "{e}"
+    );
+    // The same point twice with the same height is harmless.
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("dem.xyz");
+    std::fs::write(&p, "0 0 1\n5 5 1\n9 0 2\n5 5 1\n").unwrap();
+    assert_eq!(read_xyz(&p).unwrap().len(), 4);
+    let e = read_xyz_limited(&p, 3).unwrap_err().to_string();
+    assert!(
+        e.contains("dem.xyz:4: more than 3 points") && e.contains("max_dem_cells"),
+        "{e}"
+    );
+}
+
+#[test]
+fn geotiff_over_the_cell_budget_is_refused_before_decoding() {
+    let dir = tempfile::tempdir().unwrap();
+    let [_, tif, _] = write_files(dir.path());
+    assert_eq!(
+        read_geotiff_limited(&tif, (NC * NR) as u64).unwrap().len(),
+        NC * NR
+    );
+    let e = read_geotiff_limited(&tif, 19).unwrap_err().to_string();
+    assert!(
+        e.contains("5 × 4 image has 20 pixels") && e.contains("max_dem_cells"),
+        "{e}"
+    );
+}
