@@ -88,13 +88,15 @@ pub fn inline(name: &str, yaml: &str) -> Experiment {
     sylva_exp::from_str(yaml, &path).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
-/// Sets every orthographic sensor's resolution and spp (test size).
+/// Sets every orthographic sensor's resolution, and every sensor's spp (test size).
 pub fn shrink(exp: &mut Experiment, resolution_m: f64, spp: u32) {
     for s in &mut exp.sensors {
-        let SensorKind::Orthographic {
+        if let SensorKind::Orthographic {
             resolution_m: r, ..
-        } = &mut s.kind;
-        *r = resolution_m;
+        } = &mut s.kind
+        {
+            *r = resolution_m;
+        }
         s.spp = spp;
     }
 }

@@ -7,7 +7,7 @@
 // Mirrors sylva_optics::MAX_BANDS.
 #define MAX_BANDS 8
 
-// Mirrors sylva_optics::gpu::GpuPass (128 bytes).
+// Mirrors sylva_optics::gpu::GpuPass (192 bytes).
 struct GpuPass {
     float sun_irradiance[MAX_BANDS]; // 0
     float sky_radiance[MAX_BANDS];   // 32
@@ -22,6 +22,8 @@ struct GpuPass {
     uint max_depth;                  // 116
     uint n_materials;                // 120
     uint _pad;                       // 124
+    float photon_sun[MAX_BANDS];     // 128
+    float photon_sky[MAX_BANDS];     // 160
 };
 
 // Mirrors sylva_optics::gpu::GpuLaunch (64 bytes, the push constants).
@@ -36,7 +38,30 @@ struct GpuLaunch {
     uint row0;       // 44
     uint sample0;    // 48
     uint samples;    // 52
-    uvec2 _pad;      // 56
+    uint view;       // 56
+    uint _pad;       // 60
+};
+
+// Mirrors sylva_optics::gpu::CAMERA_* (GpuCamera.kind).
+#define CAMERA_ORTHO 0u
+#define CAMERA_PINHOLE 1u
+#define CAMERA_FISHEYE 2u
+#define CAMERA_BRF 3u
+
+// Mirrors sylva_optics::gpu::GpuCamera (80 bytes).
+struct GpuCamera {
+    vec3 position;    // 0
+    uint kind;        // 12
+    vec3 forward;     // 16
+    float tan_half_x; // 28
+    vec3 right;       // 32
+    float tan_half_y; // 44
+    vec3 up;          // 48
+    float half_fov;   // 60
+    uint looking_up;  // 64
+    uint dir0;        // 68
+    uint n_dirs;      // 72
+    uint _pad;        // 76
 };
 
 // Mirrors sylva_optics::gpu::GpuMaterial (144 bytes).
@@ -71,8 +96,13 @@ struct HitPayload {
 #define BINDING_MATERIALS 2
 #define BINDING_TRIANGLES 3
 #define BINDING_SUMS 4
-#define BINDING_NODATA 5
+#define BINDING_COUNTS 5
 #define BINDING_RAYS 6
+#define BINDING_CAMERAS 7
+#define BINDING_DIRECTIONS 8
+
+// A per-pixel count of a fisheye pixel outside the image circle (never traced, no-data).
+#define COUNT_OUTSIDE 0xffffffffu
 
 // Slots of the ray counter buffer (spread to avoid one contended atomic).
 #define RAY_COUNTER_SLOTS 1024u

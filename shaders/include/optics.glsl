@@ -340,4 +340,142 @@ bool ortho_start(vec3 p, vec3 to_sensor, Prism prism, bool periodic, out vec3 st
     return true;
 }
 
+// Mirrors sylva_optics::sensor::Pinhole (its fields; Pinhole::new runs on the host).
+struct Pinhole {
+    vec3 position;
+    vec3 forward;
+    vec3 right;
+    vec3 up;
+    float tan_half_x;
+    float tan_half_y;
+    uint width;
+    uint height;
+};
+
+// Mirrors sylva_optics::sensor::Pinhole::ray_dir.
+vec3 pinhole_ray_dir(Pinhole cam, uint col, uint row, float u, float v) {
+    float sx = (2.0 * (float(col) + u) / float(cam.width) - 1.0) * cam.tan_half_x;
+    float sy = (1.0 - 2.0 * (float(row) + v) / float(cam.height)) * cam.tan_half_y;
+    return normalize(cam.forward + cam.right * sx + cam.up * sy);
+}
+
+// Mirrors sylva_optics::sensor::Fisheye.
+struct Fisheye {
+    vec3 position;
+    bool looking_up;
+    float half_fov;
+    uint size;
+};
+
+// Mirrors sylva_optics::sensor::Fisheye::offset.
+vec2 fisheye_offset(Fisheye f, uint col, uint row, float u, float v) {
+    float n = float(f.size);
+    float ex = 2.0 * (float(col) + u) / n - 1.0;
+    float ey = 1.0 - 2.0 * (float(row) + v) / n;
+    return vec2(ex, ey);
+}
+
+// Mirrors sylva_optics::sensor::Fisheye::ray_dir (false stands for None).
+bool fisheye_ray_dir(Fisheye f, uint col, uint row, float u, float v, out vec3 d) {
+    vec2 e = fisheye_offset(f, col, row, u, v);
+    float r = sqrt(e.x * e.x + e.y * e.y);
+    d = vec3(0.0);
+    if (r > 1.0) {
+        return false;
+    }
+    float theta = r * f.half_fov;
+    float st = sin(theta);
+    float ct = cos(theta);
+    if (r == 0.0) {
+        d = vec3(0.0, 0.0, f.looking_up ? 1.0 : -1.0);
+        return true;
+    }
+    float hx = (f.looking_up ? -e.x : e.x) / r;
+    float hy = e.y / r;
+    float z = f.looking_up ? ct : -ct;
+    d = vec3(st * hx, st * hy, z);
+    return true;
+}
+
+// Mirrors sylva_optics::sensor::Fisheye::pixel_axis_angle (false stands for None).
+bool fisheye_pixel_axis_angle(Fisheye f, uint col, uint row, out float angle) {
+    vec2 e = fisheye_offset(f, col, row, 0.5, 0.5);
+    float r = sqrt(e.x * e.x + e.y * e.y);
+    angle = r * f.half_fov;
+    return r <= 1.0;
+}
+
+// Mirrors sylva_optics::sensor::camera_start (false stands for None).
+bool camera_start(vec3 position, vec3 d, Prism prism, bool periodic, out vec3 start) {
+    vec3 o = position;
+    start = o;
+    if (o.z > prism.z.y) {
+        if (d.z >= 0.0) {
+            return false;
+        }
+        float t = (prism.z.y - o.z) / d.z;
+        o += d * t;
+        o.z = prism.z.y;
+    }
+    if (periodic) {
+        start = prism_wrap_point(prism, o);
+        return o.z >= prism.z.x;
+    }
+    if (prism_contains_xy(prism, o) && o.z >= prism.z.x) {
+        start = o;
+        return true;
+    }
+    // Slab entry into the box under the open boundary.
+    float t_enter = 0.0;
+    float t_leave = F32_INFINITY;
+    for (uint axis = 0u; axis < 3u; ++axis) {
+        vec2 faces = axis == 0u ? prism.x : (axis == 1u ? prism.y : prism.z);
+        float ov = o[axis];
+        float dv = d[axis];
+        if (dv == 0.0) {
+            if (ov < faces.x || ov > faces.y) {
+                return false;
+            }
+            continue;
+        }
+        float a = (faces.x - ov) / dv;
+        float b = (faces.y - ov) / dv;
+        t_enter = max(t_enter, min(a, b));
+        t_leave = min(t_leave, max(a, b));
+    }
+    if (t_enter > t_leave) {
+        return false;
+    }
+    vec3 q = o + d * t_enter;
+    q.x = clamp(q.x, prism.x.x, prism.x.y);
+    q.y = clamp(q.y, prism.y.x, prism.y.y);
+    q.z = clamp(q.z, prism.z.x, prism.z.y);
+    start = q;
+    return true;
+}
+
+// Mirrors sylva_optics::sensor::photon_start.
+vec3 photon_start(OrthoGrid cells, uint col, uint row, float u, float v, Prism prism) {
+    vec3 p = cell_point(cells, col, row, u, v);
+    return vec3(p.x, p.y, prism.z.y);
+}
+
+// Mirrors sylva_optics::sensor::view_connection (false stands for None; `side` is the
+// returned normal).
+bool view_connection(float rho[MAX_BANDS], float tau[MAX_BANDS], uint n, vec3 n_f,
+                     vec3 to_view, out float weight[MAX_BANDS], out vec3 side) {
+    float c = dot(n_f, to_view);
+    float cos_v = to_view.z;
+    bool any_ = false;
+    for (uint b = 0u; b < MAX_BANDS; ++b) {
+        weight[b] = 0.0;
+        if (b >= n) continue;
+        float k = c > 0.0 ? rho[b] : tau[b];
+        weight[b] = k * abs(c) / cos_v;
+        any_ = any_ || weight[b] > 0.0;
+    }
+    side = c > 0.0 ? n_f : -n_f;
+    return any_ && c != 0.0;
+}
+
 #endif

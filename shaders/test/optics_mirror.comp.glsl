@@ -1,7 +1,7 @@
 #version 460
 // Evaluates the GLSL mirror of sylva_optics (include/optics.glsl) over test cases so that
 // crates/sylva-vk/tests/mirror.rs can compare every function with its Rust original.
-// Each case is 16 words in and 64 words out (f32 values as their bits); the layout is documented
+// Each case is 32 words in and 128 words out (f32 values as their bits); the layout is documented
 // on sylva_vk::mirror::evaluate_optics_mirror and must match it.
 #extension GL_EXT_scalar_block_layout : require
 #extension GL_GOOGLE_include_directive : require
@@ -21,9 +21,9 @@ void put_v(uint i, vec3 v) { put_f(i, v.x); put_f(i + 1u, v.y); put_f(i + 2u, v.
 void main() {
     uint id = gl_GlobalInvocationID.x;
     if (id >= n_cases) return;
-    uint ib = id * 16u;
-    o_base = id * 64u;
-    for (uint i = 0u; i < 64u; ++i) results[o_base + i] = 0u;
+    uint ib = id * 32u;
+    o_base = id * 128u;
+    for (uint i = 0u; i < 128u; ++i) results[o_base + i] = 0u;
     uint key = cases[ib + 0u];
     uint stream = cases[ib + 1u];
     uint pixel = cases[ib + 2u];
@@ -93,4 +93,54 @@ void main() {
     put_v(48u, c);
     put_v(51u, dir(u1 * 1.5, u2 * 6.0));
     put_u(54u, seed_key(key, stream));
+
+    // Cameras (sensor.rs): a pinhole of 40 x 20 pixels and a fisheye of 24 x 24 from the case.
+    Pinhole cam;
+    cam.position = vec3(uintBitsToFloat(cases[ib + 16u]), uintBitsToFloat(cases[ib + 17u]),
+                        uintBitsToFloat(cases[ib + 18u]));
+    cam.forward = vec3(uintBitsToFloat(cases[ib + 19u]), uintBitsToFloat(cases[ib + 20u]),
+                       uintBitsToFloat(cases[ib + 21u]));
+    cam.right = vec3(uintBitsToFloat(cases[ib + 22u]), uintBitsToFloat(cases[ib + 23u]),
+                     uintBitsToFloat(cases[ib + 24u]));
+    cam.up = vec3(uintBitsToFloat(cases[ib + 25u]), uintBitsToFloat(cases[ib + 26u]),
+                  uintBitsToFloat(cases[ib + 27u]));
+    cam.tan_half_x = uintBitsToFloat(cases[ib + 28u]);
+    cam.tan_half_y = uintBitsToFloat(cases[ib + 29u]);
+    cam.width = 40u;
+    cam.height = 20u;
+    vec3 dp = pinhole_ray_dir(cam, pixel % 40u, (pixel / 40u) % 20u, u1, u2);
+    put_v(56u, dp);
+    Fisheye fish = Fisheye(cam.position, (cases[ib + 31u] & 1u) != 0u,
+                           uintBitsToFloat(cases[ib + 30u]), 24u);
+    vec3 df;
+    bool fok = fisheye_ray_dir(fish, pixel % 24u, (pixel / 7u) % 24u, u1, u2, df);
+    put_v(59u, df);
+    put_u(62u, fok ? 1u : 0u);
+    float angle;
+    bool aok = fisheye_pixel_axis_angle(fish, pixel % 24u, (pixel / 7u) % 24u, angle);
+    put_f(63u, aok ? angle : 0.0);
+    put_u(64u, aok ? 1u : 0u);
+    vec3 cs;
+    bool cok = camera_start(cam.position, dp, prism, true, cs);
+    put_v(65u, cok ? cs : vec3(0.0));
+    put_u(68u, cok ? 1u : 0u);
+    cok = camera_start(cam.position, dp, prism, false, cs);
+    put_v(69u, cok ? cs : vec3(0.0));
+    put_u(72u, cok ? 1u : 0u);
+    if (fok) {
+        cok = camera_start(cam.position, df, prism, true, cs);
+        put_v(73u, cok ? cs : vec3(0.0));
+        put_u(76u, cok ? 1u : 0u);
+        cok = camera_start(cam.position, df, prism, false, cs);
+        put_v(77u, cok ? cs : vec3(0.0));
+        put_u(80u, cok ? 1u : 0u);
+    }
+    put_v(81u, photon_start(grid, pixel % 20u, (pixel / 20u) % 10u, u3, u4, prism));
+    float wt[MAX_BANDS];
+    vec3 side;
+    bool vok = view_connection(rho, tau, 2u, n, to_sensor, wt, side);
+    put_f(84u, wt[0]);
+    put_f(85u, wt[1]);
+    put_v(86u, vok ? side : vec3(0.0));
+    put_u(89u, vok ? 1u : 0u);
 }

@@ -169,6 +169,7 @@ pub fn forest_spec(p: &ForestParams, scene: &Scene) -> RenderSpec {
                 signed_zenith_deg: None,
             }],
             spp: p.spp,
+            stderr_target: None,
         }],
         min_depth: sylva_optics::estimator::DEFAULT_MIN_DEPTH,
         max_depth: sylva_optics::estimator::DEFAULT_MAX_DEPTH,

@@ -112,6 +112,7 @@ fn spec() -> RenderSpec {
                 signed_zenith_deg: None,
             }],
             spp: 64,
+            stderr_target: None,
         }],
         min_depth: sylva_optics::estimator::DEFAULT_MIN_DEPTH,
         max_depth: sylva_optics::estimator::DEFAULT_MAX_DEPTH,

@@ -21,12 +21,20 @@
 //! (≈ 24 node visits, 4 triangle tests and 2 instance entries per query); the path loop, RNG and
 //! optics functions take under 10 %.
 //!
+//! Sensors (issue 9): orthographic, pinhole and fisheye images share one backward path loop
+//! (`path.rs`; docs/PHYSICS_CHOICES.md, "Cameras"); the directional-BRF sensor traces forward
+//! sun and sky photons from the cells of the tile's top and connects every vertex to each view
+//! direction (`brf.rs`, "Directional BRF"), parallel over chunks of cells. Any sensor with a
+//! `stderr_target` samples in rounds through `sylva_render::rounds::next_round`, adding to the
+//! same per-pixel (per-cell) sums, so k rounds equal one render of their total spp bit for bit.
+//!
 //! This crate owns no physics: every quantity (sample starts, facing normals, the sun's BSDF,
 //! lobe choice, cosine sampling, roulette, origin offsets, the prism and its wrap) is a call into
 //! `sylva_optics`, and the pass's numbers come resolved from `sylva_render::Pass`.
 #![warn(missing_docs)]
 
 mod accel;
+mod brf;
 mod bvh;
 mod error;
 mod path;

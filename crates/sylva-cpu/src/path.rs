@@ -1,46 +1,102 @@
-//! One pixel sample (docs/PHYSICS_CHOICES.md, "One sample"), line for line, and the per-tile
-//! loop that sums samples in sample order.
+//! One pixel sample (docs/PHYSICS_CHOICES.md, "One sample" and "Cameras"), line for line, and
+//! the per-pixel loop that sums samples in sample order.
 //!
 //! Every physical quantity comes from `sylva_optics`; this file only orders the calls, draws the
 //! random numbers in the documented order and keeps the books.
 
 use crate::trace::{Traced, World};
+use std::ops::Range;
 use sylva_optics::estimator::roulette;
 use sylva_optics::rng::Rng;
-use sylva_optics::sensor::ortho_start;
+use sylva_optics::sensor::{camera_start, ortho_start, Fisheye};
 use sylva_optics::surface::{
     choose_lobe, facing_normal, offset_origin, sample_cosine, sun_bsdf, Lobe,
 };
 use sylva_optics::{Bands, MAX_BANDS};
-use sylva_render::{Pass, PassView};
+use sylva_render::{Pass, PassCamera, PassView};
 
-/// Sums of one pixel's samples in every band, accumulated in sample order in `f64`.
+/// Sums of one pixel's samples in every band, accumulated in sample order in `f64`, kept across
+/// rounds (samples [done, total) add to them).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct PixelSums {
     pub(crate) sum: [f64; MAX_BANDS],
     pub(crate) sum_sq: [f64; MAX_BANDS],
+    /// Fisheye only: samples that escaped to the sky (the gap indicator's sum, and its square's).
+    pub(crate) gaps: f64,
     pub(crate) nodata: bool,
 }
 
-/// Renders pixel `(col, row)` of `view`: all its samples, in order. Adds the rays traced to
-/// `rays`. A pixel with a no-data sample stops there (its value is NaN whatever follows).
+impl PixelSums {
+    /// Empty sums of pixel (`col`, `row`) of `view`; a fisheye pixel whose centre lies outside
+    /// the image circle starts (and stays) no-data and is never traced.
+    pub(crate) fn new(view: &PassView, col: u32, row: u32) -> PixelSums {
+        let nodata = match &view.camera {
+            PassCamera::Fisheye(f) => f.pixel_axis_angle(col, row).is_none(),
+            _ => false,
+        };
+        PixelSums {
+            sum: [0.0; MAX_BANDS],
+            sum_sq: [0.0; MAX_BANDS],
+            gaps: 0.0,
+            nodata,
+        }
+    }
+}
+
+/// How a backward path from a sensor ended.
+enum PathEnd {
+    /// The radiance it carried.
+    Done(Bands<f32>),
+    /// The primary ray (depth 0) escaped through the top.
+    Escaped,
+    /// The primary ray (depth 0) was lost through the bottom.
+    Lost,
+}
+
+/// Renders samples `samples` of pixel (`col`, `row`) of `view` (an image camera, not `Brf`),
+/// in order, adding to `out`. Adds the rays traced to `rays`. A pixel with a no-data sample
+/// stops there (its value is NaN whatever follows), in this round and every later one.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn render_pixel(
     world: &World,
     pass: &Pass,
     view: &PassView,
     col: u32,
     row: u32,
+    samples: Range<u32>,
+    out: &mut PixelSums,
     rays: &mut u64,
-) -> PixelSums {
+) {
+    if out.nodata {
+        return;
+    }
     let pixel = row * view.grid.width + col;
-    let mut out = PixelSums {
-        sum: [0.0; MAX_BANDS],
-        sum_sq: [0.0; MAX_BANDS],
-        nodata: false,
-    };
     let n = pass.n_bands;
-    for sample in 0..view.spp {
-        match radiance(world, pass, view, col, row, pixel, sample, rays) {
+    for sample in samples {
+        let mut rng = Rng::new(pass.seed_key, view.stream, pixel, sample);
+        let s = match &view.camera {
+            PassCamera::Ortho => ortho_sample(world, pass, view, col, row, &mut rng, rays),
+            PassCamera::Pinhole(cam) => {
+                let (u, v) = (rng.next_f32(), rng.next_f32());
+                let d = cam.ray_dir(col, row, u, v);
+                camera_start(cam.position, d, &pass.prism, pass.periodic).and_then(|o| {
+                    match path(world, pass, o, d, &mut rng, rays) {
+                        PathEnd::Done(l) => Some(l),
+                        PathEnd::Escaped | PathEnd::Lost => None,
+                    }
+                })
+            }
+            PassCamera::Fisheye(fish) => {
+                let (l, gap) = fisheye_sample(world, pass, fish, col, row, &mut rng, rays);
+                if gap {
+                    out.gaps += 1.0;
+                }
+                Some(l)
+            }
+            // Brf views are rendered by `crate::brf`; never reached through here.
+            PassCamera::Brf => None,
+        };
+        match s {
             Some(l) => {
                 for (b, &lb) in l.iter().enumerate().take(n) {
                     let v = lb as f64;
@@ -54,28 +110,75 @@ pub(crate) fn render_pixel(
             }
         }
     }
-    out
 }
 
-/// One sample's radiance per band, or `None` when the sample is no-data.
-#[allow(clippy::too_many_arguments)]
+/// One orthographic sample's radiance per band, or `None` when the sample is no-data.
 #[inline]
-fn radiance(
+fn ortho_sample(
     world: &World,
     pass: &Pass,
     view: &PassView,
     col: u32,
     row: u32,
-    pixel: u32,
-    sample: u32,
+    rng: &mut Rng,
     rays: &mut u64,
 ) -> Option<Bands<f32>> {
-    let n = pass.n_bands;
-    let mut rng = Rng::new(pass.seed_key, view.stream, pixel, sample);
     let (u, v) = (rng.next_f32(), rng.next_f32());
     let p = view.grid.cell_point(col, row, u, v);
-    let mut o = ortho_start(p, view.to_sensor, &pass.prism, pass.periodic)?;
-    let mut d = -view.to_sensor;
+    let o = ortho_start(p, view.to_sensor, &pass.prism, pass.periodic)?;
+    match path(world, pass, o, -view.to_sensor, rng, rays) {
+        PathEnd::Done(l) => Some(l),
+        PathEnd::Escaped | PathEnd::Lost => None,
+    }
+}
+
+/// One fisheye sample: its radiance per band and whether it is a gap (the ray escaped to the
+/// sky without meeting a surface). A sample never makes the pixel no-data.
+#[inline]
+fn fisheye_sample(
+    world: &World,
+    pass: &Pass,
+    fish: &Fisheye,
+    col: u32,
+    row: u32,
+    rng: &mut Rng,
+    rays: &mut u64,
+) -> (Bands<f32>, bool) {
+    let (u, v) = (rng.next_f32(), rng.next_f32());
+    // A jittered point outside the circle falls back to the pixel centre (no extra draw); the
+    // centre is inside, or the pixel would be no-data and not traced.
+    let d = fish
+        .ray_dir(col, row, u, v)
+        .or_else(|| fish.ray_dir(col, row, 0.5, 0.5))
+        .expect("pixels whose centre lies outside the circle are no-data and never traced");
+    let sky = || {
+        let mut l = [0.0f32; MAX_BANDS];
+        l[..pass.n_bands].copy_from_slice(&pass.sky_radiance[..pass.n_bands]);
+        l
+    };
+    let Some(o) = camera_start(fish.position, d, &pass.prism, pass.periodic) else {
+        return (sky(), true);
+    };
+    match path(world, pass, o, d, rng, rays) {
+        PathEnd::Done(l) => (l, false),
+        PathEnd::Escaped => (sky(), true),
+        PathEnd::Lost => ([0.0f32; MAX_BANDS], false),
+    }
+}
+
+/// The backward path loop from `o` along `d` (docs/PHYSICS_CHOICES.md, "One sample"), drawing
+/// from `rng` after the start's draws. A primary ray that escapes or is lost is reported as
+/// such (each camera has its own rule for it).
+#[inline]
+fn path(
+    world: &World,
+    pass: &Pass,
+    mut o: glam::Vec3,
+    mut d: glam::Vec3,
+    rng: &mut Rng,
+    rays: &mut u64,
+) -> PathEnd {
+    let n = pass.n_bands;
     let mut beta = [1.0f32; MAX_BANDS];
     let mut l = [0.0f32; MAX_BANDS];
     for depth in 0..pass.max_depth {
@@ -88,7 +191,7 @@ fn radiance(
             } => (x, n_geom, material),
             Traced::Escaped => {
                 if depth == 0 {
-                    return None;
+                    return PathEnd::Escaped;
                 }
                 for b in 0..n {
                     l[b] += beta[b] * pass.sky_radiance[b];
@@ -97,7 +200,7 @@ fn radiance(
             }
             Traced::Lost => {
                 if depth == 0 {
-                    return None;
+                    return PathEnd::Lost;
                 }
                 break;
             }
@@ -139,5 +242,5 @@ fn radiance(
             break;
         }
     }
-    Some(l)
+    PathEnd::Done(l)
 }

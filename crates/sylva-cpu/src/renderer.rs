@@ -1,13 +1,16 @@
 //! [`CpuRenderer`]: the `sylva_render::Renderer` of the CPU backend.
 
 use crate::accel::Accel;
+use crate::brf;
 use crate::path::{render_pixel, PixelSums};
 use crate::trace::World;
 use crate::Error;
 use rayon::prelude::*;
 use std::time::Instant;
+use sylva_render::rounds::next_round;
 use sylva_render::{
-    BandImage, Pass, PassView, Progress, Render, RenderSpec, Renderer, Timing, ViewImage,
+    BandImage, Pass, PassCamera, PassView, Progress, Render, RenderSpec, Renderer, Timing,
+    ViewImage,
 };
 use sylva_scene::Scene;
 
@@ -130,25 +133,53 @@ impl Renderer for CpuRenderer {
         let t1 = Instant::now();
         let mut views = Vec::with_capacity(pass.views.len());
         let mut rays = 0u64;
-        for pv in &pass.views {
+        let mut i = 0;
+        while i < pass.views.len() {
+            let pv = &pass.views[i];
             let sensor = &spec.sensors[pv.sensor];
+            if pv.camera == PassCamera::Brf {
+                // The directions of one brf sensor are consecutive and share their photons.
+                let j = i + pass.views[i..]
+                    .iter()
+                    .take_while(|v| v.sensor == pv.sensor && v.camera == PassCamera::Brf)
+                    .count();
+                let group = &pass.views[i..j];
+                let (images, r) = render_brf(pool, &world, &pass, group, &sensor.name, progress);
+                rays += r;
+                for (v, (bands, spp)) in group.iter().zip(images) {
+                    views.push(ViewImage {
+                        sensor: sensor.name.clone(),
+                        view: sensor.views[v.view].clone(),
+                        width: 1,
+                        height: 1,
+                        spp,
+                        bands,
+                        nodata: 0,
+                        gap: None,
+                    });
+                }
+                i = j;
+                continue;
+            }
             let view = &sensor.views[pv.view];
             let name = if view.label.is_empty() {
                 sensor.name.clone()
             } else {
                 format!("{}_{}", sensor.name, view.label)
             };
-            let (bands, nodata, r) = render_view(pool, &world, &pass, pv, &name, progress);
-            rays += r;
+            let img = render_view(pool, &world, &pass, pv, &name, progress);
+            rays += img.rays;
             views.push(ViewImage {
                 sensor: sensor.name.clone(),
                 view: view.clone(),
                 width: pv.grid.width,
                 height: pv.grid.height,
-                spp: pv.spp,
-                bands,
-                nodata,
+                spp: img.spp,
+                bands: img.bands,
+                nodata: img.nodata,
+                gap: img.gap,
             });
+            i += 1;
         }
         let trace_s = t1.elapsed().as_secs_f64();
         Ok(Render {
@@ -170,8 +201,17 @@ impl Renderer for CpuRenderer {
     }
 }
 
-/// Renders one view over tiles in parallel; returns its band images, its no-data pixel count
-/// and the rays traced.
+/// A rendered image view.
+struct ViewOut {
+    bands: Vec<BandImage>,
+    gap: Option<BandImage>,
+    nodata: u64,
+    spp: u32,
+    rays: u64,
+}
+
+/// Renders one image view (orthographic or camera) over tiles in parallel, in rounds while
+/// `next_round` asks for more samples (one round without a target).
 fn render_view(
     pool: &rayon::ThreadPool,
     world: &World,
@@ -179,50 +219,89 @@ fn render_view(
     pv: &PassView,
     name: &str,
     progress: &dyn Progress,
-) -> (Vec<BandImage>, u64, u64) {
+) -> ViewOut {
     let (w, h) = (pv.grid.width, pv.grid.height);
     let tiles_x = w.div_ceil(TILE);
     let tiles_y = h.div_ceil(TILE);
-    progress.start(
-        &format!("render {name}"),
-        w as u64 * h as u64 * pv.spp as u64,
-    );
-    let tiles: Vec<(Vec<PixelSums>, u64)> = pool.install(|| {
-        (0..tiles_x * tiles_y)
-            .into_par_iter()
-            .map(|ti| {
-                let (tx, ty) = (ti % tiles_x, ti / tiles_x);
-                let (c0, r0) = (tx * TILE, ty * TILE);
-                let (c1, r1) = ((c0 + TILE).min(w), (r0 + TILE).min(h));
-                let mut rays = 0u64;
-                let mut px = Vec::with_capacity(((c1 - c0) * (r1 - r0)) as usize);
-                for row in r0..r1 {
-                    for col in c0..c1 {
-                        px.push(render_pixel(world, pass, pv, col, row, &mut rays));
+    let tile_rect = |ti: u32| {
+        let (tx, ty) = (ti % tiles_x, ti / tiles_x);
+        let (c0, r0) = (tx * TILE, ty * TILE);
+        (c0, r0, (c0 + TILE).min(w), (r0 + TILE).min(h))
+    };
+    // Per tile: its pixels' sums (row-major inside the tile), kept across rounds.
+    let mut tiles: Vec<Vec<PixelSums>> = (0..tiles_x * tiles_y)
+        .map(|ti| {
+            let (c0, r0, c1, r1) = tile_rect(ti);
+            (r0..r1)
+                .flat_map(|row| (c0..c1).map(move |col| (col, row)))
+                .map(|(col, row)| PixelSums::new(pv, col, row))
+                .collect()
+        })
+        .collect();
+    let mut done = 0u32;
+    let mut total = pv.spp;
+    let mut rays = 0u64;
+    loop {
+        let round = done..total;
+        let what = if done == 0 {
+            format!("render {name}")
+        } else {
+            format!("render {name} (to {total} spp)")
+        };
+        progress.start(&what, w as u64 * h as u64 * (total - done) as u64);
+        let tile_rays: Vec<u64> = pool.install(|| {
+            tiles
+                .par_iter_mut()
+                .enumerate()
+                .map(|(ti, px)| {
+                    let (c0, r0, c1, _) = tile_rect(ti as u32);
+                    let tw = c1 - c0;
+                    let mut rays = 0u64;
+                    for (k, p) in px.iter_mut().enumerate() {
+                        let k = k as u32;
+                        let (col, row) = (c0 + k % tw, r0 + k / tw);
+                        render_pixel(world, pass, pv, col, row, round.clone(), p, &mut rays);
                     }
-                }
-                progress.advance(px.len() as u64 * pv.spp as u64);
-                (px, rays)
-            })
-            .collect()
-    });
-    progress.finish();
+                    progress.advance(px.len() as u64 * round.len() as u64);
+                    rays
+                })
+                .collect()
+        });
+        progress.finish();
+        rays += tile_rays.iter().sum::<u64>();
+        done = total;
+        let out = assemble(pass, pv, &tiles, &tile_rect, done);
+        match next_round(pass, pv, &out.bands, done) {
+            Some(t) => total = t,
+            None => return ViewOut { rays, ..out },
+        }
+    }
+}
+
+/// The band images (and the fisheye's gap image) of a view from its tiles' sums after `spp`
+/// samples per pixel.
+fn assemble(
+    pass: &Pass,
+    pv: &PassView,
+    tiles: &[Vec<PixelSums>],
+    tile_rect: &dyn Fn(u32) -> (u32, u32, u32, u32),
+    spp: u32,
+) -> ViewOut {
+    let w = pv.grid.width;
     let n = pass.n_bands;
-    let npx = (w * h) as usize;
+    let npx = (w * pv.grid.height) as usize;
     let mut sum = vec![vec![0.0f64; npx]; n];
     let mut sum_sq = vec![vec![0.0f64; npx]; n];
+    let mut gaps = vec![0.0f64; npx];
     let mut nodata = vec![false; npx];
-    let mut rays = 0u64;
-    for (ti, (px, r)) in tiles.iter().enumerate() {
-        rays += r;
-        let ti = ti as u32;
-        let (c0, r0) = ((ti % tiles_x) * TILE, (ti / tiles_x) * TILE);
-        let c1 = (c0 + TILE).min(w);
+    for (ti, px) in tiles.iter().enumerate() {
+        let (c0, r0, c1, _) = tile_rect(ti as u32);
         let tw = c1 - c0;
         for (k, p) in px.iter().enumerate() {
             let k = k as u32;
             let i = ((r0 + k / tw) * w + c0 + k % tw) as usize;
             nodata[i] = p.nodata;
+            gaps[i] = p.gaps;
             for b in 0..n {
                 sum[b][i] = p.sum[b];
                 sum_sq[b][i] = p.sum_sq[b];
@@ -230,10 +309,112 @@ fn render_view(
         }
     }
     let bands = (0..n)
-        .map(|b| BandImage::from_sums(&sum[b], &sum_sq[b], pv.spp, &nodata))
+        .map(|b| BandImage::from_sums(&sum[b], &sum_sq[b], spp, &nodata))
         .collect();
-    let nodata_count = nodata.iter().filter(|&&x| x).count() as u64;
-    (bands, nodata_count, rays)
+    // An indicator's square is itself.
+    let gap = matches!(pv.camera, PassCamera::Fisheye(_))
+        .then(|| BandImage::from_sums(&gaps, &gaps, spp, &nodata));
+    ViewOut {
+        bands,
+        gap,
+        nodata: nodata.iter().filter(|&&x| x).count() as u64,
+        spp,
+        rays: 0,
+    }
+}
+
+/// Cells per unit of parallel work of a brf sensor.
+const BRF_CHUNK: usize = 16;
+
+/// Renders the directions `group` of one brf sensor from one set of photons, in rounds while
+/// `next_round` asks for more samples for any direction; returns each direction's band images
+/// (1 × 1: the tile's mean and its standard error; NaN in thermal bands) with the spp used,
+/// and the rays traced.
+fn render_brf(
+    pool: &rayon::ThreadPool,
+    world: &World,
+    pass: &Pass,
+    group: &[PassView],
+    name: &str,
+    progress: &dyn Progress,
+) -> (Vec<(Vec<BandImage>, u32)>, u64) {
+    let grid = group[0].grid;
+    let cells = (grid.width * grid.height) as usize;
+    let n = pass.n_bands;
+    let k = group.len();
+    let stride = 2 * k * n;
+    // Per cell, per direction, per band: sum and sum of squares (see `brf::slot`).
+    let mut sums = vec![0.0f64; cells * stride];
+    let mut done = 0u32;
+    let mut total = group[0].spp;
+    let mut rays = 0u64;
+    loop {
+        let round = done..total;
+        progress.start(
+            &format!("render {name} ({k} directions, to {total} spp)"),
+            cells as u64 * (total - done) as u64,
+        );
+        let chunk_rays: Vec<u64> = pool.install(|| {
+            sums.par_chunks_mut(BRF_CHUNK * stride)
+                .enumerate()
+                .map(|(ci, chunk)| {
+                    let mut scratch = brf::Scratch::new(k);
+                    let mut rays = 0u64;
+                    for (j, cell_sums) in chunk.chunks_mut(stride).enumerate() {
+                        let c = (ci * BRF_CHUNK + j) as u32;
+                        let (col, row) = (c % grid.width, c / grid.width);
+                        brf::render_cell(
+                            world,
+                            pass,
+                            group,
+                            col,
+                            row,
+                            round.clone(),
+                            cell_sums,
+                            &mut scratch,
+                            &mut rays,
+                        );
+                    }
+                    progress.advance((chunk.len() / stride) as u64 * round.len() as u64);
+                    rays
+                })
+                .collect()
+        });
+        progress.finish();
+        rays += chunk_rays.iter().sum::<u64>();
+        done = total;
+        let images: Vec<Vec<BandImage>> = (0..k)
+            .map(|kk| {
+                (0..n)
+                    .map(|b| {
+                        if pass.thermal[b] {
+                            return BandImage {
+                                mean: vec![f32::NAN],
+                                stderr: vec![f32::NAN],
+                            };
+                        }
+                        let i = brf::slot(kk, b, n);
+                        let s: Vec<f64> = (0..cells).map(|c| sums[c * stride + i]).collect();
+                        let s2: Vec<f64> = (0..cells).map(|c| sums[c * stride + i + 1]).collect();
+                        let (m, se) = BandImage::from_sums(&s, &s2, done, &[]).image_mean();
+                        BandImage {
+                            mean: vec![m as f32],
+                            stderr: vec![se as f32],
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let next = group
+            .iter()
+            .zip(&images)
+            .filter_map(|(pv, bands)| next_round(pass, pv, bands, done))
+            .max();
+        match next {
+            Some(t) => total = t,
+            None => return (images.into_iter().map(|b| (b, done)).collect(), rays),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -324,6 +505,7 @@ mod tests {
                     signed_zenith_deg: None,
                 }],
                 spp: 4,
+                stderr_target: None,
             }],
             min_depth: 3,
             max_depth: 64,

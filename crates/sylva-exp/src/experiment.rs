@@ -34,6 +34,11 @@ pub const MAX_SEAM_STEP_M: f64 = 0.05;
 
 mod build;
 mod objects;
+mod sensors;
+
+pub use sensors::{
+    DEFAULT_BRF_CELLS, MAX_BRF_CELLS, MAX_FISHEYE_RINGS, MAX_TARGET_SPP, SCALAR_TARGET_FIRST_SPP,
+};
 
 pub use build::{ObjectReport, SceneReport};
 
@@ -241,6 +246,19 @@ pub fn load(path: &Path) -> Result<Experiment> {
 /// # Errors
 /// As [`load`], except that the file itself is not read.
 pub fn from_str(text: &str, path: &Path) -> Result<Experiment> {
+    if let Some((line, column)) = crate::span::too_deep(text, crate::span::MAX_YAML_DEPTH) {
+        return Err(Error::Invalid(Diagnostics(vec![Diagnostic {
+            file: path.to_path_buf(),
+            line,
+            column,
+            path: String::new(),
+            message: format!(
+                "the YAML is nested more than {} levels deep (`[`, `{{` or indentation); an \
+                 experiment needs a few",
+                crate::span::MAX_YAML_DEPTH
+            ),
+        }])));
+    }
     let spans = SpanIndex::new(text);
     let source: ExperimentFile = match serde_yaml_ng::from_str(text) {
         Ok(s) => s,
@@ -619,8 +637,13 @@ impl Validator<'_> {
             self.err("sensors", "at least one sensor is needed");
         }
         let mut sensors = Vec::new();
+        let ground_at = match &src.scene.ground {
+            None => sensors::GroundAt::None,
+            Some(g) if g.dem.is_some() => sensors::GroundAt::Dem,
+            Some(_) => sensors::GroundAt::Flat(0.0),
+        };
         for (sname, sdef) in src.sensors.iter() {
-            if let Some(s) = self.sensor(sname, sdef, &tile, tile_ok, &sun) {
+            if let Some(s) = self.sensor(sname, sdef, &tile, tile_ok, &sun, ground_at) {
                 sensors.push(s);
             }
         }
@@ -661,6 +684,7 @@ impl Validator<'_> {
             None => self.dir.join("out").join(&name),
         };
 
+        crate::limits::check(&mut self, src.limits.as_ref(), &tile, &objects, &sensors);
         if !self.diags.is_empty() {
             // File order: by line, then column.
             self.diags.sort_by_key(|d| (d.line, d.column));
@@ -1141,6 +1165,7 @@ impl Validator<'_> {
         tile: &Tile,
         tile_ok: bool,
         sun: &Sun,
+        ground: sensors::GroundAt,
     ) -> Option<Sensor> {
         let key = format!("sensors.{name}");
         let mut ok = true;
@@ -1151,48 +1176,108 @@ impl Validator<'_> {
             );
             ok = false;
         }
-        for (field, v) in [
+        let kinds: Vec<&str> = [
+            ("orthographic", s.orthographic.is_some()),
+            ("principal_plane", s.principal_plane.is_some()),
+            ("zenith_sweep", s.zenith_sweep.is_some()),
             ("perspective", s.perspective.is_some()),
             ("fisheye", s.fisheye.is_some()),
             ("brf", s.brf.is_some()),
-            ("stderr_target", s.stderr_target.is_some()),
-        ] {
-            if v {
-                self.err(
-                    &format!("{key}.{field}"),
-                    format!("`{field}` sensors are not supported yet; use `orthographic` or `principal_plane`"),
-                );
-                ok = false;
+        ]
+        .into_iter()
+        .filter_map(|(k, given)| given.then_some(k))
+        .collect();
+        const ALL: &str = "`orthographic`, `principal_plane`, `zenith_sweep`, `perspective`, \
+                           `fisheye` or `brf`";
+        let kind_key = match kinds.as_slice() {
+            [k] => *k,
+            [] => {
+                self.err(&key, format!("missing {ALL}"));
+                return None;
             }
-        }
-        if s.spp == 0 {
-            self.err(&format!("{key}.spp"), "must be at least 1");
+            [a, b, ..] => {
+                self.err(
+                    &key,
+                    format!("give one of {ALL}, not several (`{a}` and `{b}` given)"),
+                );
+                return None;
+            }
+        };
+        let brf_cells = s
+            .brf
+            .as_ref()
+            .map(|b| b.cells.unwrap_or(sensors::DEFAULT_BRF_CELLS));
+        let spp = self.sensor_spp(&key, s.spp, s.paths, brf_cells);
+        ok &= spp.is_some();
+        let (target, spp) = match (&s.stderr_target, spp) {
+            (Some(t), Some(n)) => match self.stderr_target(&format!("{key}.stderr_target"), t, n) {
+                Some((t, first)) => (Some(t), first),
+                None => {
+                    ok = false;
+                    (None, n)
+                }
+            },
+            (_, n) => (None, n.unwrap_or(1)),
+        };
+        let geometry = match kind_key {
+            "perspective" | "fisheye" | "brf" => {
+                for (field, given) in [
+                    ("resolution", s.resolution.is_some()),
+                    ("footprint", s.footprint.is_some()),
+                    ("z_ref", s.z_ref.is_some()),
+                ] {
+                    if given {
+                        self.err(
+                            &format!("{key}.{field}"),
+                            format!("`{field}` is for orthographic sensors, not `{kind_key}` ones"),
+                        );
+                        ok = false;
+                    }
+                }
+                let k = format!("{key}.{kind_key}");
+                if let Some(p) = &s.perspective {
+                    self.perspective(&k, p, ground).map(|(g, v)| (g, vec![v]))
+                } else if let Some(f) = &s.fisheye {
+                    self.fisheye(&k, f, ground).map(|(g, v)| (g, vec![v]))
+                } else {
+                    let b = s.brf.as_ref().expect("one of the three");
+                    self.brf(&k, b, tile, sun)
+                }
+            }
+            _ => self.orthographic_sensor(&key, kind_key, s, tile, tile_ok, sun),
+        };
+        let (kind, views) = geometry?;
+        ok.then(|| Sensor {
+            name: name.to_string(),
+            kind,
+            views,
+            spp,
+            stderr_target: target,
+        })
+    }
+
+    /// The geometry and views of an `orthographic`, `principal_plane` or `zenith_sweep` sensor
+    /// at `key`.
+    fn orthographic_sensor(
+        &mut self,
+        key: &str,
+        kind_key: &str,
+        s: &SensorDef,
+        tile: &Tile,
+        tile_ok: bool,
+        sun: &Sun,
+    ) -> Option<(SensorKind, Vec<View>)> {
+        let mut ok = true;
+        if s.paths.is_some() {
+            // Reported by `sensor_spp`.
             ok = false;
         }
         // The block's own resolution, footprint and z_ref, or the sensor level's.
-        let kinds = s.orthographic.is_some() as usize
-            + s.principal_plane.is_some() as usize
-            + s.zenith_sweep.is_some() as usize;
-        let (kind_key, inner) = match (&s.orthographic, &s.principal_plane, &s.zenith_sweep) {
-            _ if kinds > 1 => {
-                self.err(
-                    &key,
-                    "give one of `orthographic`, `principal_plane` or `zenith_sweep`, not several",
-                );
-                return None;
-            }
-            (Some(o), _, _) => ("orthographic", (o.resolution, o.footprint, o.z_ref)),
-            (_, Some(p), _) => ("principal_plane", (p.resolution, p.footprint, p.z_ref)),
-            (_, _, Some(z)) => ("zenith_sweep", (z.resolution, z.footprint, z.z_ref)),
-            (None, None, None) => {
-                if ok {
-                    self.err(
-                        &key,
-                        "missing `orthographic`, `principal_plane` or `zenith_sweep`",
-                    );
-                }
-                return None;
-            }
+        let inner = match (&s.orthographic, &s.principal_plane, &s.zenith_sweep) {
+            (Some(o), _, _) => (o.resolution, o.footprint, o.z_ref),
+            (_, Some(p), _) => (p.resolution, p.footprint, p.z_ref),
+            (_, _, Some(z)) => (z.resolution, z.footprint, z.z_ref),
+            (None, None, None) => unreachable!("the caller checked the kind"),
         };
         let mut pick = |v: &mut Self, field: &str, a: bool, b: bool| -> bool {
             if a && b {
@@ -1231,7 +1316,7 @@ impl Validator<'_> {
             }
             None => {
                 self.err(
-                    &key,
+                    key,
                     "missing field `resolution` (ground size of a pixel, m)",
                 );
                 ok = false;
@@ -1293,71 +1378,28 @@ impl Validator<'_> {
                 signed_zenith_deg: None,
             }]
         } else if let Some(z) = &s.zenith_sweep {
-            let (views, zok) = self.zenith_sweep(&key, z);
+            let (views, zok) = self.zenith_sweep(key, z);
             ok &= zok;
             views
         } else {
             let p = s.principal_plane.as_ref().expect("one of the three");
             let zkey = format!("{key}.principal_plane.zeniths");
-            let [start, stop, step] = p.zeniths;
-            let mut zok = true;
-            for (i, v) in p.zeniths.iter().enumerate() {
-                zok &= self.finite(&format!("{zkey}[{i}]"), *v);
-            }
-            if zok {
-                if !(start > -90.0 && stop < 90.0) {
-                    self.err(&zkey, "every view zenith must lie in (−90, 90)");
-                    zok = false;
-                }
-                if start > stop {
-                    self.err(&zkey, format!("start {start} is greater than stop {stop}"));
-                    zok = false;
-                }
-                if step.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
-                    self.err(
-                        &format!("{zkey}[2]"),
-                        format!("step must be positive, not {step}"),
-                    );
-                    zok = false;
+            match self.principal_plane_views(&zkey, p.zeniths, sun) {
+                Some(v) => v,
+                None => {
+                    ok = false;
+                    Vec::new()
                 }
             }
-            let mut views = Vec::new();
-            if zok {
-                let n = ((stop - start) / step + 1e-9).floor() as usize + 1;
-                if n > MAX_SWEEP_VIEWS {
-                    self.err(
-                        &zkey,
-                        format!("{n} views exceed the limit of {MAX_SWEEP_VIEWS} per sweep"),
-                    );
-                    zok = false;
-                } else {
-                    let zs: Vec<f64> = (0..n).map(|k| start + k as f64 * step).collect();
-                    let labels = sweep_labels(&zs);
-                    for (z, label) in zs.iter().zip(labels) {
-                        let (vz, va) =
-                            sylva_optics::frame::principal_plane_view_deg(*z, sun.azimuth_deg);
-                        views.push(View {
-                            label,
-                            zenith_deg: vz,
-                            azimuth_deg: va,
-                            signed_zenith_deg: Some(*z),
-                        });
-                    }
-                }
-            }
-            ok &= zok;
-            views
         };
-        ok.then(|| Sensor {
-            name: name.to_string(),
-            kind: SensorKind::Orthographic {
+        ok.then_some((
+            SensorKind::Orthographic {
                 resolution_m: resolution,
                 footprint: fp.0,
                 z_ref: zr.0,
             },
             views,
-            spp: s.spp,
-        })
+        ))
     }
 }
 
@@ -1402,6 +1444,10 @@ impl Experiment {
         if let Some(n) = spp_override {
             for s in &mut sensors {
                 s.spp = n;
+                // With a target, `--spp` sets the first round; the cap is at least that.
+                if let Some(t) = &mut s.stderr_target {
+                    t.max_spp = t.max_spp.max(n);
+                }
             }
         }
         RenderSpec {
@@ -1417,6 +1463,61 @@ impl Experiment {
     /// The line and column of key `path` in the experiment file (or of its nearest ancestor).
     pub fn locate(&self, path: &str) -> (usize, usize) {
         self.spans.locate(path)
+    }
+
+    /// Resolves the render spec against the built `scene` ([`sylva_render::Pass::new`]) and
+    /// reports a problem that only the scene shows — a camera below a DEM ground, say — as a
+    /// diagnostic at the sensor's line (`sensors.NAME.KIND.position` for a camera's height).
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] with that diagnostic; [`Error::Render`] for a spec error that names no
+    /// sensor.
+    pub fn check_render(
+        &self,
+        scene: &sylva_scene::Scene,
+        spp_override: Option<u32>,
+    ) -> Result<()> {
+        let spec = self.render_spec(spp_override);
+        match sylva_render::Pass::new(scene, &spec) {
+            Ok(_) => Ok(()),
+            Err(sylva_render::Error::Spec(message)) => {
+                let named = self.sensors.iter().find_map(|s| {
+                    let prefix = format!("sensor `{}`: ", s.name);
+                    message
+                        .strip_prefix(&prefix)
+                        .map(|rest| (s, rest.to_string()))
+                });
+                let Some((sensor, rest)) = named else {
+                    return Err(Error::Render(sylva_render::Error::Spec(message)));
+                };
+                let key = format!("sensors.{}", sensor.name);
+                let kind = match sensor.kind {
+                    SensorKind::Orthographic { .. } => None,
+                    SensorKind::Perspective { .. } => Some("perspective"),
+                    SensorKind::Fisheye { .. } => Some("fisheye"),
+                    SensorKind::Brf { .. } => Some("brf"),
+                };
+                let mut path = match kind {
+                    Some(k) if self.spans.contains(&format!("{key}.{k}")) => format!("{key}.{k}"),
+                    _ => key.clone(),
+                };
+                if rest.contains("below the ground") {
+                    let p = format!("{path}.position");
+                    if self.spans.contains(&p) {
+                        path = p;
+                    }
+                }
+                let (line, column) = self.spans.locate(&path);
+                Err(Error::Invalid(Diagnostics(vec![Diagnostic {
+                    file: self.file.clone(),
+                    line,
+                    column,
+                    path,
+                    message: rest,
+                }])))
+            }
+            Err(e) => Err(Error::Render(e)),
+        }
     }
 }
 

@@ -15,6 +15,7 @@
 pub mod atomic;
 mod error;
 pub mod experiment;
+pub mod limits;
 pub mod output;
 pub mod quicklook;
 pub mod run;
@@ -28,5 +29,6 @@ pub use experiment::{
     from_str, load, Experiment, Geometry, ModelFormat, ModelGeometry, Object, ObjectReport,
     Placement, SceneReport, TreeList, Variants,
 };
+pub use limits::{Limits, LimitsDef};
 pub use output::{write_outputs, OutputReport, Quantity, RunInfo, SummaryRow};
 pub use run::{render_scene, run, RunOptions, RunReport};

@@ -1,5 +1,6 @@
 //! Output files of a render (EXPERIMENTS.md, "Outputs"): `SENSOR.exr`, `summary.csv`,
-//! `run.json` and `SENSOR.png`, all written atomically ([`crate::atomic`]).
+//! `run.json` and `SENSOR.png`, plus `SENSOR.gap.csv` for fisheyes and `SENSOR.brf.csv` for
+//! directional-BRF sensors, all written atomically ([`crate::atomic`]).
 //!
 //! Order: images first, then `summary.csv`, then `run.json` last, so a folder with `run.json` is
 //! a complete run. Every file but `run.json` (which holds timings) is a pure function of the
@@ -10,9 +11,11 @@ use crate::error::{Error, Result};
 use crate::experiment::Experiment;
 use crate::quicklook;
 use serde::Serialize;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use sylva_optics::sensor::Fisheye;
 use sylva_optics::thermal::{band_centre_temperature, planck_dt, PlanckTable};
-use sylva_render::{BandKind, Render, Timing, ViewImage};
+use sylva_render::{BandImage, BandKind, Render, SensorKind, StderrTarget, Timing, ViewImage};
 
 /// What the caller adds to `run.json`: its own stage timings, notes and options.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -256,9 +259,13 @@ struct ExpJson<'a> {
 #[derive(Serialize)]
 struct SensorJson {
     name: String,
+    kind: &'static str,
     spp: u32,
     width: u32,
     height: u32,
+    /// `SENSOR.gap.csv` (fisheye) or `SENSOR.brf.csv` (brf).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    table: Option<String>,
     views: Vec<ViewJson>,
 }
 
@@ -269,7 +276,25 @@ struct ViewJson {
     zenith: f64,
     azimuth: f64,
     nodata_pixels: u64,
+    /// The view's EXR file; empty for a `brf` sensor, which writes no images.
     exr: String,
+    spp_used: u32,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    target: Option<TargetJson>,
+    /// Per band, the achieved standard error in the target's unit (BRF or K): the image mean's,
+    /// or with `per_pixel` the largest pixel's. `null` where a band has no valid pixel.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    achieved_error: Option<BTreeMap<String, f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    target_met: Option<bool>,
+}
+
+#[derive(Serialize)]
+struct TargetJson {
+    brf: Option<f64>,
+    bt: Option<f64>,
+    per_pixel: bool,
+    max_spp: u32,
 }
 
 #[derive(Serialize)]
@@ -288,6 +313,96 @@ struct QuicklookJson {
     gamma: Option<f64>,
     range_k: Option<[f64; 2]>,
     colour_map: Option<&'static str>,
+}
+
+/// The standard error of each band of a view in the target's unit — BRF (π · radiance) in
+/// reflective bands, brightness temperature (K) in thermal bands (`tables[b]` is `Some`) — for
+/// the image mean or, with `per_pixel`, the largest over valid pixels; NaN without a valid
+/// pixel. The same numbers as [`sylva_render::rounds::achieved_error`], which needs a `Pass`.
+pub fn achieved_error(
+    tables: &[Option<PlanckTable>],
+    bands: &[BandImage],
+    per_pixel: bool,
+) -> Vec<f64> {
+    bands
+        .iter()
+        .enumerate()
+        .map(|(b, img)| {
+            let table = tables.get(b).and_then(Option::as_ref);
+            let in_unit = |mean: f64, se: f64| match table {
+                Some(t) => t.temperature_stderr(mean, se),
+                None => std::f64::consts::PI * se,
+            };
+            if per_pixel {
+                let mut worst = f64::NAN;
+                for (m, e) in img.mean.iter().zip(&img.stderr) {
+                    if m.is_finite() {
+                        let v = in_unit(*m as f64, *e as f64);
+                        // As `!(v <= worst)` in `rounds::achieved_error`.
+                        if v.is_nan() || worst.is_nan() || v > worst {
+                            worst = v;
+                        }
+                    }
+                }
+                worst
+            } else {
+                let (m, se) = img.image_mean();
+                if m.is_finite() {
+                    in_unit(m, se)
+                } else {
+                    f64::NAN
+                }
+            }
+        })
+        .collect()
+}
+
+/// Whether every band with a target reached it (a band without valid pixels counts as met, as
+/// in [`sylva_render::rounds::target_met`]).
+fn target_met(target: &StderrTarget, tables: &[Option<PlanckTable>], err: &[f64]) -> bool {
+    err.iter().enumerate().all(|(b, &e)| {
+        let t = if tables.get(b).is_some_and(Option::is_some) {
+            target.bt_k
+        } else {
+            target.brf
+        };
+        t.is_none_or(|t| e.is_nan() || e <= t)
+    })
+}
+
+/// The optics crate's fisheye of a fisheye sensor (as `Pass::new` builds it), and its rings.
+fn fisheye_of(kind: &SensorKind) -> Option<(Fisheye, u32)> {
+    match *kind {
+        SensorKind::Fisheye {
+            position,
+            looking_up,
+            fov_deg,
+            size,
+            rings,
+        } => Some((
+            Fisheye {
+                position: glam::Vec3::new(
+                    position[0] as f32,
+                    position[1] as f32,
+                    position[2] as f32,
+                ),
+                looking_up,
+                half_fov: (fov_deg as f32).to_radians() * 0.5,
+                size,
+            },
+            rings,
+        )),
+        _ => None,
+    }
+}
+
+fn kind_name(kind: &SensorKind) -> &'static str {
+    match kind {
+        SensorKind::Orthographic { .. } => "orthographic",
+        SensorKind::Perspective { .. } => "perspective",
+        SensorKind::Fisheye { .. } => "fisheye",
+        SensorKind::Brf { .. } => "brf",
+    }
 }
 
 fn file_name(p: &Path) -> String {
@@ -358,6 +473,30 @@ pub fn write_outputs(
             )));
         }
     }
+    let mut vi = 0usize;
+    for sensor in &exp.sensors {
+        for v in &render.views[vi..vi + sensor.views.len()] {
+            let n = v.width as usize * v.height as usize;
+            let fisheye = matches!(sensor.kind, SensorKind::Fisheye { .. });
+            let gap_ok = match &v.gap {
+                Some(g) => fisheye && g.mean.len() == n && g.stderr.len() == n,
+                None => !fisheye,
+            };
+            if !gap_ok {
+                return Err(mismatch(format!(
+                    "view `{}`: a fisheye view needs a {} × {} gap image, other views none",
+                    v.sensor, v.width, v.height
+                )));
+            }
+            if matches!(sensor.kind, SensorKind::Brf { .. }) && n != 1 {
+                return Err(mismatch(format!(
+                    "view `{}` {}: a brf direction is 1 × 1, not {} × {}",
+                    v.sensor, v.view.label, v.width, v.height
+                )));
+            }
+        }
+        vi += sensor.views.len();
+    }
 
     std::fs::create_dir_all(out_dir).map_err(|source| Error::Io {
         path: out_dir.to_path_buf(),
@@ -383,9 +522,96 @@ pub fn write_outputs(
     let mut sensors_json = Vec::new();
     let mut nodata_total = 0u64;
     let mut vi = 0usize;
+    // Per view: spp used, and with a target the target and the achieved error per band.
+    let view_fields = |sensor: &sylva_render::Sensor, v: &ViewImage| {
+        let (target, achieved, met) = match &sensor.stderr_target {
+            Some(t) => {
+                let err = achieved_error(&tables, &v.bands, t.per_pixel);
+                let met = target_met(t, &tables, &err);
+                let by_band: BTreeMap<String, f64> = names
+                    .iter()
+                    .zip(&err)
+                    .map(|(n, e)| (n.to_string(), *e))
+                    .collect();
+                let tj = TargetJson {
+                    brf: t.brf,
+                    bt: t.bt_k,
+                    per_pixel: t.per_pixel,
+                    max_spp: t.max_spp,
+                };
+                (Some(tj), Some(by_band), Some(met))
+            }
+            None => (None, None, None),
+        };
+        (v.spp, target, achieved, met)
+    };
     for sensor in &exp.sensors {
         let views: &[ViewImage] = &render.views[vi..vi + sensor.views.len()];
         vi += sensor.views.len();
+        if matches!(sensor.kind, SensorKind::Brf { .. }) {
+            // No images: one summary row and one `SENSOR.brf.csv` row per direction and
+            // reflective band.
+            let mut csv = String::from("label,zenith,azimuth,signed_zenith,band,brf,stderr\n");
+            let mut views_json = Vec::new();
+            for v in views {
+                for (b, img) in v.bands.iter().enumerate() {
+                    if tables[b].is_some() {
+                        continue;
+                    }
+                    let (m, e) = img.image_mean();
+                    let (brf, se) = (std::f64::consts::PI * m, std::f64::consts::PI * e);
+                    csv.push_str(&format!(
+                        "{},{},{},{},{},{},{}\n",
+                        v.view.label,
+                        csv_number(v.view.zenith_deg),
+                        csv_number(v.view.azimuth_deg),
+                        v.view.signed_zenith_deg.map(csv_number).unwrap_or_default(),
+                        names[b],
+                        csv_number(brf),
+                        csv_number(se)
+                    ));
+                    summary.push(SummaryRow {
+                        sensor: sensor.name.clone(),
+                        label: v.view.label.clone(),
+                        signed_zenith: v.view.signed_zenith_deg,
+                        view_zenith: v.view.zenith_deg,
+                        view_azimuth: v.view.azimuth_deg,
+                        band: names[b].to_string(),
+                        quantity: Quantity::Brf,
+                        value: brf,
+                        stderr: se,
+                    });
+                }
+                let (spp_used, target, achieved_error, target_met) = view_fields(sensor, v);
+                nodata_total += v.nodata;
+                views_json.push(ViewJson {
+                    label: v.view.label.clone(),
+                    signed_zenith: v.view.signed_zenith_deg,
+                    zenith: v.view.zenith_deg,
+                    azimuth: v.view.azimuth_deg,
+                    nodata_pixels: v.nodata,
+                    exr: String::new(),
+                    spp_used,
+                    target,
+                    achieved_error,
+                    target_met,
+                });
+            }
+            let path = out_dir.join(format!("{}.brf.csv", sensor.name));
+            write_atomic(&path, csv.as_bytes())?;
+            sensors_json.push(SensorJson {
+                name: sensor.name.clone(),
+                kind: kind_name(&sensor.kind),
+                spp: views.first().map_or(sensor.spp, |v| v.spp),
+                width: 1,
+                height: 1,
+                table: Some(file_name(&path)),
+                views: views_json,
+            });
+            files.push(path);
+            continue;
+        }
+        let fisheye = fisheye_of(&sensor.kind);
         // Per-pixel products of every view, then one thermal range per band over the sensor.
         let products: Vec<Vec<BandProducts>> = views
             .iter()
@@ -413,10 +639,14 @@ pub fn write_outputs(
         let first_row = summary.len();
         for (v, prods) in views.iter().zip(&products) {
             let stem = view_stem(&sensor.name, &v.view.label);
-            let channels: Vec<(String, Vec<f32>)> = prods
+            let mut channels: Vec<(String, Vec<f32>)> = prods
                 .iter()
                 .flat_map(|p| p.channels.iter().cloned())
                 .collect();
+            if let Some(g) = &v.gap {
+                channels.push(("gap".into(), g.mean.clone()));
+                channels.push(("gap.stderr".into(), g.stderr.clone()));
+            }
             let exr_path = out_dir.join(format!("{stem}.exr"));
             let bytes =
                 encode_exr(v.width, v.height, &channels).map_err(|message| Error::Output {
@@ -529,6 +759,7 @@ pub fn write_outputs(
                 }
             }
             nodata_total += v.nodata;
+            let (spp_used, target, achieved_error, target_met) = view_fields(sensor, v);
             views_json.push(ViewJson {
                 label: v.view.label.clone(),
                 signed_zenith: v.view.signed_zenith_deg,
@@ -536,7 +767,36 @@ pub fn write_outputs(
                 azimuth: v.view.azimuth_deg,
                 nodata_pixels: v.nodata,
                 exr: file_name(&exr_path),
+                spp_used,
+                target,
+                achieved_error,
+                target_met,
             });
+        }
+        // The gap fraction per zenith ring of a fisheye.
+        let mut table = None;
+        if let (Some((fish, rings)), Some(gap)) =
+            (fisheye, views.first().and_then(|v| v.gap.as_ref()))
+        {
+            let mut csv =
+                String::from("ring,zenith_lo_deg,zenith_hi_deg,pixels,gap_fraction,stderr\n");
+            for (k, r) in sylva_render::rounds::gap_rings(&fish, rings, gap)
+                .iter()
+                .enumerate()
+            {
+                csv.push_str(&format!(
+                    "{k},{},{},{},{},{}\n",
+                    csv_number(r.zenith_lo_deg),
+                    csv_number(r.zenith_hi_deg),
+                    r.pixels,
+                    csv_number(r.gap_fraction),
+                    csv_number(r.stderr)
+                ));
+            }
+            let path = out_dir.join(format!("{}.gap.csv", sensor.name));
+            write_atomic(&path, csv.as_bytes())?;
+            table = Some(file_name(&path));
+            files.push(path);
         }
         // Directional anisotropy of thermal bands over a sweep.
         if views.len() > 1 && views.iter().all(|v| v.view.signed_zenith_deg.is_some()) {
@@ -566,9 +826,11 @@ pub fn write_outputs(
         }
         sensors_json.push(SensorJson {
             name: sensor.name.clone(),
+            kind: kind_name(&sensor.kind),
             spp: views.first().map_or(sensor.spp, |v| v.spp),
             width: views.first().map_or(0, |v| v.width),
             height: views.first().map_or(0, |v| v.height),
+            table,
             views: views_json,
         });
     }

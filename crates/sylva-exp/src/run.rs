@@ -42,14 +42,18 @@ fn seconds_since(t: Instant, stage: &str) -> Timing {
 /// Renders `scene` for `exp` with `renderer` and writes the outputs.
 ///
 /// # Errors
-/// [`crate::Error::Render`] when the renderer fails or refuses the spec; output errors as
-/// [`write_outputs`].
+/// [`crate::Error::Invalid`] when the spec does not fit the scene in a way the file's sensors
+/// show (see [`Experiment::check_render`]); [`crate::Error::Render`] when the renderer fails or
+/// refuses the spec; output errors as [`write_outputs`].
 pub fn render_scene(
     exp: &Experiment,
     scene: &Scene,
     renderer: &mut dyn Renderer,
     opts: &RunOptions<'_>,
 ) -> Result<RunReport> {
+    exp.check_spp_override(opts.spp)?;
+    // Spec problems that only the scene shows (a camera below a DEM ground) at their line.
+    exp.check_render(scene, opts.spp)?;
     let spec = exp.render_spec(opts.spp);
     let t = Instant::now();
     let render = renderer.render(scene, &spec, opts.progress)?;
@@ -77,6 +81,7 @@ pub fn run(
     renderer: &mut dyn Renderer,
     opts: &RunOptions<'_>,
 ) -> Result<RunReport> {
+    exp.check_spp_override(opts.spp)?;
     let t = Instant::now();
     let scene = exp.build_scene()?;
     let mut info = opts.info.clone();

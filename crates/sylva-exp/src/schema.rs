@@ -106,6 +106,9 @@ pub struct ExperimentFile {
     /// A parameter sweep (docs/SWEEPS.md): read by `sylva sweep`, which renders the experiment at
     /// every point; a plain `run` refuses a file with this block rather than ignore it.
     pub sweep: Option<serde_yaml_ng::Value>,
+    /// Resource budgets (docs/EXPERIMENTS.md, "limits"): raise a limit that a large scene
+    /// reaches. Default: every limit at its default (`crate::limits`).
+    pub limits: Option<crate::limits::LimitsDef>,
 }
 
 /// `scene`: the tile, its boundary, the ground and the objects on it.
@@ -949,11 +952,11 @@ pub struct SunDef {
     pub azimuth: f64,
 }
 
-/// One entry of `sensors`: exactly one of `orthographic`, `principal_plane` or
-/// `zenith_sweep`, and `spp`.
+/// One entry of `sensors`: exactly one of `orthographic`, `principal_plane`, `zenith_sweep`,
+/// `perspective`, `fisheye` or `brf`, and `spp` (a `brf` sensor may give `paths` instead).
 ///
-/// `resolution`, `footprint` and `z_ref` may be given at this level or inside the sensor's
-/// block (not both).
+/// `resolution`, `footprint` and `z_ref` (orthographic kinds only) may be given at this level or
+/// inside the sensor's block (not both).
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct SensorDef {
@@ -963,22 +966,187 @@ pub struct SensorDef {
     pub principal_plane: Option<PrincipalPlaneDef>,
     /// A sweep of orthographic images at view zeniths along one view azimuth.
     pub zenith_sweep: Option<ZenithSweepDef>,
+    /// A pinhole frame camera (airborne or UAV imager).
+    pub perspective: Option<PerspectiveDef>,
+    /// A hemispherical (equidistant) camera looking up or down.
+    pub fisheye: Option<FisheyeDef>,
+    /// Image-mean BRF of the tile in many directions at once, without images.
+    pub brf: Option<BrfDef>,
     /// Ground size of a pixel (m, > 0); the footprint must be a whole number of pixels.
     pub resolution: Option<f64>,
     /// `[[x0, x1], [y0, y1]]`, the imaged area on the reference plane. Default: the tile.
     pub footprint: Option<[[f64; 2]; 2]>,
     /// Height of the reference plane (m). Default: the ground's mean height (0).
     pub z_ref: Option<f64>,
-    /// Samples per pixel (≥ 1); the CLI's `--spp` overrides it for every sensor.
-    pub spp: u32,
-    /// Perspective cameras (sensors issue): not supported yet.
-    pub perspective: Option<serde_yaml_ng::Value>,
-    /// Fisheye cameras (sensors issue): not supported yet.
-    pub fisheye: Option<serde_yaml_ng::Value>,
-    /// Directional BRF without images (sensors issue): not supported yet.
-    pub brf: Option<serde_yaml_ng::Value>,
-    /// Convergence target (sensors issue): not supported yet.
-    pub stderr_target: Option<serde_yaml_ng::Value>,
+    /// Samples per pixel (≥ 1); with `stderr_target`, see there. A `brf` sensor: sun photons
+    /// (and as many sky photons) per start cell. The CLI's `--spp` overrides it for every sensor.
+    pub spp: Option<u32>,
+    /// `brf` sensors only, instead of `spp`: about this many sun photons in all (and as many sky
+    /// photons), i.e. spp = ⌈paths / cells²⌉.
+    pub paths: Option<u64>,
+    /// Keep sampling in rounds until the image-mean (or every pixel's) standard error is below a
+    /// target: `{brf: 0.002, bt: 0.1, per_pixel: false, max_spp: 1024}`, or a number (the BRF
+    /// target, with `spp` as the cap).
+    pub stderr_target: Option<StderrTargetDef>,
+}
+
+/// `perspective`: a pinhole frame camera, `{position, look | look_at, up?, fov, pixels}` or
+/// `{target, distance, zenith, azimuth?, up?, fov, pixels}`.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct PerspectiveDef {
+    /// `[x, y, z]`: the centre of projection (m), above the ground.
+    pub position: Option<[f64; 3]>,
+    /// `[dx, dy, dz]`: the look direction (need not be unit). With `position`, give this or
+    /// `look_at`.
+    pub look: Option<[f64; 3]>,
+    /// `[x, y, z]`: a point the optical axis goes through, instead of `look`.
+    pub look_at: Option<[f64; 3]>,
+    /// `[x, y, z]`: the point looked at, in the form without `position`.
+    pub target: Option<[f64; 3]>,
+    /// Distance from `target` to the camera (m, > 0).
+    pub distance: Option<f64>,
+    /// Zenith of the direction from `target` toward the camera, 0 ≤ θ < 180.
+    pub zenith: Option<f64>,
+    /// Azimuth of the direction from `target` toward the camera, clockwise from north. Default 0.
+    pub azimuth: Option<f64>,
+    /// `[x, y, z]`: the image's up direction (projected onto the image plane). Default `[0, 1,
+    /// 0]` (north), so that a nadir image has north up like an orthographic one; it must not be
+    /// parallel to the look direction.
+    pub up: Option<[f64; 3]>,
+    /// Horizontal full field of view (degrees), 0 < fov < 180.
+    pub fov: f64,
+    /// `[width, height]`: columns and rows (≥ 1 each).
+    pub pixels: [u32; 2],
+}
+
+/// Which way a fisheye looks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LookDirection {
+    /// Toward the zenith (+z): hemispherical canopy photographs, gap fraction.
+    Up,
+    /// Toward the nadir (−z).
+    Down,
+}
+
+/// `fisheye`: `{position, direction: up | down, fov?, pixels, rings?}`, the equidistant
+/// projection.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct FisheyeDef {
+    /// `[x, y, z]`: the centre of projection (m), above the ground.
+    pub position: [f64; 3],
+    /// `up` or `down` (also accepted as `looking`).
+    #[serde(alias = "looking")]
+    pub direction: LookDirection,
+    /// Full field of view (degrees), 0 < fov ≤ 180. Default 180 (the hemisphere).
+    #[serde(default = "default_fisheye_fov")]
+    pub fov: f64,
+    /// Side of the square image (pixels, ≥ 1); the image circle is inscribed in it (also
+    /// accepted as `size`).
+    #[serde(alias = "size")]
+    pub pixels: u32,
+    /// Rings of equal angular width for `SENSOR.gap.csv` (≥ 1). Default: one per 10° of zenith,
+    /// ⌈fov / 20⌉ (9 for the hemisphere).
+    pub rings: Option<u32>,
+}
+
+fn default_fisheye_fov() -> f64 {
+    180.0
+}
+
+/// `brf`: `{cells?, directions | principal_plane | hemisphere}`: the image-mean BRF of the whole
+/// tile in every direction at once (periodic tiles only).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct BrfDef {
+    /// Photon start cells per tile side (≥ 1); each cell gets `spp` sun and `spp` sky photons.
+    /// Default 128.
+    pub cells: Option<u32>,
+    /// `[[zenith, azimuth], ...]`: view directions (toward the sensor), 0 ≤ zenith < 90 (also
+    /// accepted as `views`).
+    #[serde(alias = "views")]
+    pub directions: Option<Vec<[f64; 2]>>,
+    /// `{zeniths: [start, stop, step]}`: signed zeniths along the solar principal plane, as the
+    /// orthographic `principal_plane` sensor.
+    pub principal_plane: Option<BrfPlaneDef>,
+    /// A grid over the hemisphere.
+    pub hemisphere: Option<HemisphereDef>,
+}
+
+/// `brf.principal_plane`: `{zeniths: [start, stop, step]}`, signed view zeniths (degrees).
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct BrfPlaneDef {
+    /// `[start, stop, step]`: start ≤ stop, step > 0, every |zenith| < 90.
+    pub zeniths: [f64; 3],
+}
+
+/// `brf.hemisphere`: `{step}` or `{zenith_step, azimuth_step, max_zenith?}`: zeniths 0,
+/// zenith_step, ... up to max_zenith, each (but 0) at azimuths 0, azimuth_step, ... < 360.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct HemisphereDef {
+    /// Both steps at once (degrees, > 0).
+    pub step: Option<f64>,
+    /// Zenith step (degrees, > 0).
+    pub zenith_step: Option<f64>,
+    /// Azimuth step (degrees, > 0).
+    pub azimuth_step: Option<f64>,
+    /// Largest zenith, < 90. Default: the largest multiple of the zenith step below 90.
+    pub max_zenith: Option<f64>,
+}
+
+/// `stderr_target`: a number (the BRF target; `spp` is then the cap) or
+/// `{brf?, bt?, per_pixel?, max_spp?}`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StderrTargetDef {
+    /// `stderr_target: 0.001`: the image-mean BRF standard error; `spp` is the most samples.
+    Brf(f64),
+    /// The full form.
+    Full(StderrTargetFull),
+}
+
+/// The mapping form of `stderr_target`.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct StderrTargetFull {
+    /// Target standard error of BRF in reflective bands (> 0).
+    pub brf: Option<f64>,
+    /// Target standard error of brightness temperature in thermal bands (K, > 0).
+    pub bt: Option<f64>,
+    /// Every valid pixel's standard error, not only the image mean's. Default false.
+    #[serde(default)]
+    pub per_pixel: bool,
+    /// Most samples per pixel (≥ spp). Default 64 × spp, at most 65536.
+    pub max_spp: Option<u32>,
+}
+
+impl<'de> Deserialize<'de> for StderrTargetDef {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = StderrTargetDef;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a BRF standard error or {brf, bt, per_pixel, max_spp}")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Self::Value, E> {
+                Ok(StderrTargetDef::Brf(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Self::Value, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Self::Value, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
+                let t = StderrTargetFull::deserialize(de::value::MapAccessDeserializer::new(map))?;
+                Ok(StderrTargetDef::Full(t))
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 /// `orthographic`: `{zenith, azimuth, resolution, footprint?, z_ref?}`.

@@ -51,6 +51,9 @@ fn every_scene_file_loads() {
         "scenes/validation/isothermal-enclosure.yaml",
         "scenes/forest385.yaml",
         "scenes/oasis.yaml",
+        "scenes/oasis-airborne.yaml",
+        "scenes/forest385-brf.yaml",
+        "scenes/validation/fisheye-beer.yaml",
         "scenes/perf/trees-50k.yaml",
         "scenes/perf/trees-100k.yaml",
         "scenes/perf/trees-200k.yaml",
@@ -162,7 +165,10 @@ fn forest385_generates_385_trees_and_its_sensors() {
     assert_eq!(names, ["red", "nir", "tir"]);
     assert_eq!(exp.bands[2].range_um, Some([7.5, 14.0]));
     let pixels = |i: usize| {
-        let sylva_render::SensorKind::Orthographic { resolution_m, .. } = exp.sensors[i].kind;
+        let sylva_render::SensorKind::Orthographic { resolution_m, .. } = exp.sensors[i].kind
+        else {
+            panic!("sensor {i} is orthographic");
+        };
         (100.0 / resolution_m).round()
     };
     assert_eq!((pixels(0), pixels(1)), (500.0, 100.0));
@@ -228,7 +234,81 @@ fn the_50k_performance_forest_generates() {
     // A fixed density of 0.05 trees per m².
     assert!((50_000.0 / scene.tile.area() - 0.05).abs() < 1e-9);
     assert_eq!(report.objects[0].triangles, 4 * (2 * 942 + 16));
-    let sylva_render::SensorKind::Orthographic { resolution_m, .. } = exp.sensors[0].kind;
+    let sylva_render::SensorKind::Orthographic { resolution_m, .. } = exp.sensors[0].kind else {
+        panic!("the perf sensor is orthographic");
+    };
     assert_eq!(resolution_m * 1000.0, scene.tile.width());
     assert_eq!(exp.sensors[0].spp, 16);
+}
+
+#[test]
+fn the_airborne_oasis_frame_camera_sees_a_periodic_flat_oasis() {
+    let exp = sylva_exp::load(&root().join("scenes/oasis-airborne.yaml")).expect("loads");
+    assert_eq!(exp.tile.boundary, sylva_scene::Boundary::Periodic);
+    let sylva_render::SensorKind::Perspective {
+        position,
+        look,
+        fov_deg,
+        width,
+        height,
+        ..
+    } = exp.sensors[0].kind
+    else {
+        panic!("a perspective camera: {:?}", exp.sensors[0].kind);
+    };
+    assert_eq!((fov_deg, width, height), (60.0, 480, 320));
+    // 1000 m from the target, 20 degrees off nadir toward the sun.
+    let d = (0..3)
+        .map(|i| (position[i] - [25.0, 25.0, 0.0][i]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    assert!((d - 1000.0).abs() < 1e-6, "{d}");
+    let v = &exp.sensors[0].views[0];
+    assert!((v.zenith_deg - 20.0).abs() < 1e-9 && (v.azimuth_deg - 122.8).abs() < 1e-9);
+    assert!(look[2] < 0.0);
+    // The scene builds and the camera resolves against it (above the ground, valid geometry).
+    let scene = exp.build_scene().expect("builds");
+    exp.check_render(&scene, None)
+        .expect("the spec fits the scene");
+}
+
+#[test]
+fn the_fisheye_beer_scene_builds_and_its_camera_is_under_the_layer() {
+    let exp = sylva_exp::load(&root().join("scenes/validation/fisheye-beer.yaml")).expect("loads");
+    assert_eq!(
+        exp.sensors[0].kind,
+        sylva_render::SensorKind::Fisheye {
+            position: [5.0, 5.0, 0.1],
+            looking_up: true,
+            fov_deg: 180.0,
+            size: 180,
+            rings: 9,
+        }
+    );
+    let scene = exp.build_scene().expect("builds");
+    let b = scene.bounds();
+    assert!(
+        b.max.z > 1.4 && b.max.z < 1.6,
+        "the layer tops out at 1.5 m: {b:?}"
+    );
+    exp.check_render(&scene, None)
+        .expect("the spec fits the scene");
+}
+
+#[test]
+fn forest385_brf_is_the_31_view_principal_plane_in_one_sensor() {
+    let exp = sylva_exp::load(&root().join("scenes/forest385-brf.yaml")).expect("loads");
+    assert_eq!(exp.sensors.len(), 1);
+    let s = &exp.sensors[0];
+    assert_eq!(s.kind, sylva_render::SensorKind::Brf { cells: 128 });
+    assert_eq!(s.views.len(), 31);
+    // The same directions as forest385.yaml's orthographic sweep.
+    let ortho = sylva_exp::load(&root().join("scenes/forest385.yaml")).expect("loads");
+    let pp = ortho
+        .sensors
+        .iter()
+        .find(|s| s.name == "principal_plane")
+        .expect("sweep");
+    assert_eq!(s.views, pp.views);
+    assert_eq!(s.stderr_target.map(|t| t.max_spp), Some(64));
 }

@@ -96,6 +96,7 @@ impl Renderer for Synthetic {
                 spp: pv.spp,
                 bands,
                 nodata: u64::from(v == 0),
+                gap: None,
             });
         }
         Ok(Render {

@@ -511,15 +511,15 @@ sensors:
   a: {orthographic: {resolution: 3}, spp: 1}
   b: {orthographic: {resolution: 1, footprint: [[0, 2.5], [0, 2]]}, spp: 1}
   c: {spp: 1, resolution: 1}
-  d: {perspective: {fov: 60}, spp: 1}
+  d: {perspective: {position: [5, 5, 10], look: [0, 0, -1], fov: 180, pixels: [4, 4]}, spp: 1}
   e: {orthographic: {resolution: 0.0001}, spp: 1}
 "#,
         &[
             "7: sensors.a.orthographic.resolution: x range 0..10 is not a whole number of 3 m pixels",
             "7: sensors.a.orthographic.resolution: y range 0..10",
             "8: sensors.b.orthographic.footprint: x range 0..2.5",
-            "9: sensors.c: missing `orthographic`, `principal_plane` or `zenith_sweep`",
-            "10: sensors.d.perspective: not supported yet",
+            "9: sensors.c: missing `orthographic`, `principal_plane`, `zenith_sweep`",
+            "10: sensors.d.perspective.fov: must be in (0, 180) degrees, not 180",
             "11: sensors.e.orthographic.resolution: 10000000000 pixels per image exceeds the limit of 100000000",
         ],
     );

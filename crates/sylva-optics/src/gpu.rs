@@ -38,6 +38,11 @@ pub struct GpuPass {
     pub n_materials: u32,
     /// Padding to a multiple of 16 bytes.
     pub _pad: u32,
+    /// Horizontal irradiance E_b carried by a directional-BRF sensor's sun photon per band:
+    /// the direct fraction f_b (0 in thermal bands).
+    pub photon_sun: [f32; MAX_BANDS],
+    /// E_b of its sky photon: 1 − f_b in reflective bands, 0 in thermal bands.
+    pub photon_sky: [f32; MAX_BANDS],
 }
 
 /// Per-launch constants (push constants): the view's grid and the block of rows and samples.
@@ -64,8 +69,51 @@ pub struct GpuLaunch {
     pub sample0: u32,
     /// Samples per pixel in this launch.
     pub samples: u32,
+    /// Index of the view's [`GpuCamera`] in the camera buffer.
+    pub view: u32,
     /// Padding to a multiple of 16 bytes.
-    pub _pad: [u32; 2],
+    pub _pad: u32,
+}
+
+/// [`GpuCamera::kind`] of an orthographic view.
+pub const CAMERA_ORTHO: u32 = 0;
+/// [`GpuCamera::kind`] of a pinhole (perspective) camera.
+pub const CAMERA_PINHOLE: u32 = 1;
+/// [`GpuCamera::kind`] of a fisheye camera.
+pub const CAMERA_FISHEYE: u32 = 2;
+/// [`GpuCamera::kind`] of a directional-BRF sensor (all its directions in one launch).
+pub const CAMERA_BRF: u32 = 3;
+
+/// How a view's samples start (one storage-buffer entry per view of the pass; the launch's
+/// [`GpuLaunch::view`] picks it). The fields of `sylva_optics::sensor::Pinhole` and `Fisheye`;
+/// an orthographic view uses none of them, a directional-BRF sensor only `dir0` and `n_dirs`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuCamera {
+    /// Centre of projection (m), pinhole and fisheye.
+    pub position: [f32; 3],
+    /// [`CAMERA_ORTHO`], [`CAMERA_PINHOLE`], [`CAMERA_FISHEYE`] or [`CAMERA_BRF`].
+    pub kind: u32,
+    /// Pinhole: unit look direction.
+    pub forward: [f32; 3],
+    /// Pinhole: tan(horizontal field of view / 2).
+    pub tan_half_x: f32,
+    /// Pinhole: unit image-plane x axis.
+    pub right: [f32; 3],
+    /// Pinhole: tan(vertical field of view / 2).
+    pub tan_half_y: f32,
+    /// Pinhole: unit image-plane y axis.
+    pub up: [f32; 3],
+    /// Fisheye: half the field of view (radians).
+    pub half_fov: f32,
+    /// Fisheye: 1 looking up (+z), 0 looking down.
+    pub looking_up: u32,
+    /// Directional BRF: index of the first direction in the direction buffer.
+    pub dir0: u32,
+    /// Directional BRF: number of directions (the sensor's views).
+    pub n_dirs: u32,
+    /// Padding to a multiple of 16 bytes.
+    pub _pad: u32,
 }
 
 /// A material's numbers for the pass (`sylva_render::PassMaterial`).
@@ -106,7 +154,7 @@ mod tests {
 
     #[test]
     fn pass_layout_matches_layout_glsl() {
-        assert_eq!(size_of::<GpuPass>(), 128);
+        assert_eq!(size_of::<GpuPass>(), 192);
         assert_eq!(offset_of!(GpuPass, sun_irradiance), 0);
         assert_eq!(offset_of!(GpuPass, sky_radiance), 32);
         assert_eq!(offset_of!(GpuPass, to_sun), 64);
@@ -120,6 +168,8 @@ mod tests {
         assert_eq!(offset_of!(GpuPass, max_depth), 116);
         assert_eq!(offset_of!(GpuPass, n_materials), 120);
         assert_eq!(offset_of!(GpuPass, _pad), 124);
+        assert_eq!(offset_of!(GpuPass, photon_sun), 128);
+        assert_eq!(offset_of!(GpuPass, photon_sky), 160);
     }
 
     #[test]
@@ -135,7 +185,25 @@ mod tests {
         assert_eq!(offset_of!(GpuLaunch, row0), 44);
         assert_eq!(offset_of!(GpuLaunch, sample0), 48);
         assert_eq!(offset_of!(GpuLaunch, samples), 52);
-        assert_eq!(offset_of!(GpuLaunch, _pad), 56);
+        assert_eq!(offset_of!(GpuLaunch, view), 56);
+        assert_eq!(offset_of!(GpuLaunch, _pad), 60);
+    }
+
+    #[test]
+    fn camera_layout_matches_layout_glsl() {
+        assert_eq!(size_of::<GpuCamera>(), 80);
+        assert_eq!(offset_of!(GpuCamera, position), 0);
+        assert_eq!(offset_of!(GpuCamera, kind), 12);
+        assert_eq!(offset_of!(GpuCamera, forward), 16);
+        assert_eq!(offset_of!(GpuCamera, tan_half_x), 28);
+        assert_eq!(offset_of!(GpuCamera, right), 32);
+        assert_eq!(offset_of!(GpuCamera, tan_half_y), 44);
+        assert_eq!(offset_of!(GpuCamera, up), 48);
+        assert_eq!(offset_of!(GpuCamera, half_fov), 60);
+        assert_eq!(offset_of!(GpuCamera, looking_up), 64);
+        assert_eq!(offset_of!(GpuCamera, dir0), 68);
+        assert_eq!(offset_of!(GpuCamera, n_dirs), 72);
+        assert_eq!(offset_of!(GpuCamera, _pad), 76);
     }
 
     #[test]

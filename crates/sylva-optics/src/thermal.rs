@@ -173,7 +173,22 @@ impl PlanckTable {
     /// delta method: σ_T = σ_L / (dL/dT).
     pub fn temperature_stderr(&self, radiance: f64, radiance_stderr: f64) -> f64 {
         let t = self.temperature(radiance);
-        radiance_stderr / band_radiance_dt(self.range_um, t)
+        radiance_stderr / self.radiance_dt(t)
+    }
+
+    /// d(band radiance)/dT at `t_k`: linear interpolation of the tabulated derivative inside
+    /// the table (relative error below 1e-4 from 150 K up, cheap enough per pixel; ample for a
+    /// standard error), the exact integral
+    /// outside it.
+    pub fn radiance_dt(&self, t_k: f64) -> f64 {
+        let last = self.dl.len() - 1;
+        if !(Self::T_MIN..=Self::T_MAX).contains(&t_k) {
+            return band_radiance_dt(self.range_um, t_k);
+        }
+        let x = (t_k - self.t0) / self.dt;
+        let i = (x.floor() as usize).min(last - 1);
+        let f = x - i as f64;
+        self.dl[i] * (1.0 - f) + self.dl[i + 1] * f
     }
 }
 
@@ -243,5 +258,21 @@ mod tests {
         let r = [10.0, 12.0];
         let l = planck(11.0, 300.0);
         assert!((band_centre_temperature(r, l) - 300.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn tabulated_derivative_matches_the_integral() {
+        let t = PlanckTable::new([8.0, 14.0]);
+        let mut k = 0.0f64;
+        for step in 0..200 {
+            let tk = 151.3 + step as f64 * 1.49;
+            let exact = band_radiance_dt([8.0, 14.0], tk);
+            let rel = (t.radiance_dt(tk) / exact - 1.0).abs();
+            k = k.max(rel);
+        }
+        assert!(k < 1e-4, "worst relative error {k}");
+        // Outside the table: the exact integral.
+        assert_eq!(t.radiance_dt(500.0), band_radiance_dt([8.0, 14.0], 500.0));
+        assert!(t.radiance_dt(f64::NAN).is_nan());
     }
 }

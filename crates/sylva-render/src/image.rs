@@ -76,6 +76,9 @@ pub struct ViewImage {
     pub bands: Vec<BandImage>,
     /// Pixels whose primary rays saw the sky (NaN in the images).
     pub nodata: u64,
+    /// Fisheye sensors only: per pixel, the fraction of samples whose ray escaped to the sky
+    /// (the gap fraction) and its standard error; NaN outside the image circle.
+    pub gap: Option<BandImage>,
 }
 
 /// A named stage's wall-clock time.

@@ -11,12 +11,13 @@
 mod error;
 mod image;
 mod pass;
+pub mod rounds;
 mod spec;
 
 pub use error::{Error, Result};
 pub use image::{BandImage, Render, Timing, ViewImage};
-pub use pass::{Pass, PassMaterial, PassView};
-pub use spec::{Band, BandKind, RenderSpec, Sensor, SensorKind, Sun, View};
+pub use pass::{Pass, PassCamera, PassMaterial, PassView};
+pub use spec::{Band, BandKind, RenderSpec, Sensor, SensorKind, StderrTarget, Sun, View};
 
 /// Receives progress of a long render; implementations must be cheap and thread-safe.
 pub trait Progress: Sync {

@@ -1,9 +1,10 @@
 //! A spec resolved against a scene into the numbers both backends use.
 
-use crate::{BandKind, Error, RenderSpec, Result, SensorKind};
+use crate::Sensor;
+use crate::{BandKind, Error, RenderSpec, Result, SensorKind, StderrTarget};
 use glam::Vec3;
 use sylva_optics::boundary::Prism;
-use sylva_optics::sensor::OrthoGrid;
+use sylva_optics::sensor::{Fisheye, OrthoGrid, Pinhole};
 use sylva_optics::surface::Optics;
 use sylva_optics::thermal::band_radiance;
 use sylva_optics::{frame, illumination, rng, Bands, MAX_BANDS};
@@ -25,6 +26,21 @@ pub struct PassMaterial {
     pub thin: bool,
 }
 
+/// How a view's samples start (the sensor geometry resolved for the pass).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PassCamera {
+    /// Orthographic: through cells of `PassView::grid` along −`to_sensor`.
+    Ortho,
+    /// A pinhole camera; `PassView::grid` gives only the image size.
+    Pinhole(Pinhole),
+    /// A fisheye camera; `PassView::grid` gives only the image size. Escaping samples are gaps.
+    Fisheye(Fisheye),
+    /// One direction of a directional-BRF sensor: forward photons start on the cells of
+    /// `PassView::grid` (the tile at the prism's top) and connect to `to_sensor`. The views of
+    /// one such sensor are consecutive in [`Pass::views`] and share their photons.
+    Brf,
+}
+
 /// One image to render.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PassView {
@@ -32,14 +48,20 @@ pub struct PassView {
     pub sensor: usize,
     /// Index of the view in the sensor.
     pub view: usize,
-    /// Random stream id of the view: sensor << 16 | view.
+    /// Random stream id of the view: sensor << 16 | view (for a `Brf` sensor: sensor << 16,
+    /// the same for all its directions, which share their photons).
     pub stream: u32,
-    /// Footprint grid.
+    /// Footprint grid (orthographic), image size (cameras) or photon cells (`Brf`).
     pub grid: OrthoGrid,
-    /// Unit direction toward the sensor.
+    /// Unit direction toward the sensor (orthographic and `Brf`; the optical axis reversed for
+    /// cameras).
     pub to_sensor: Vec3,
-    /// Samples per pixel.
+    /// Samples per pixel (with a target: of the first round).
     pub spp: u32,
+    /// The sensor geometry.
+    pub camera: PassCamera,
+    /// Keep sampling in rounds until this error is met.
+    pub target: Option<StderrTarget>,
 }
 
 /// A [`RenderSpec`] resolved against a [`Scene`].
@@ -51,6 +73,10 @@ pub struct Pass {
     pub thermal: Bands<bool>,
     /// Unit direction toward the sun.
     pub to_sun: Vec3,
+    /// Direct fraction f_b of the horizontal irradiance per band (0 in thermal bands).
+    pub direct_fraction: Bands<f32>,
+    /// Wavelength range per band of the pass, where given.
+    pub range_um: Vec<Option<[f64; 2]>>,
     /// E_sun,b = f_b / cos θs, irradiance normal to the beam (0 in thermal bands).
     pub sun_irradiance: Bands<f32>,
     /// Radiance added by a path escaping upward: (1 − f_b)/π, or L_b(T_sky) in thermal bands.
@@ -96,10 +122,12 @@ impl Pass {
         let to_sun = frame::dir_deg(sun.zenith_deg, sun.azimuth_deg);
         let mut thermal = [false; MAX_BANDS];
         let mut sun_irradiance = [0.0f32; MAX_BANDS];
+        let mut direct_fraction = [0.0f32; MAX_BANDS];
         let mut sky_radiance = [0.0f32; MAX_BANDS];
         for (b, band) in spec.bands.iter().enumerate() {
             match band.kind {
                 BandKind::Reflective { direct_fraction: f } => {
+                    direct_fraction[b] = f as f32;
                     sun_irradiance[b] = illumination::sun_irradiance_normal(f as f32, to_sun.z);
                     sky_radiance[b] = illumination::sky_radiance(f as f32);
                 }
@@ -163,64 +191,156 @@ impl Pass {
                     sensor.name
                 )));
             }
-            let SensorKind::Orthographic {
-                resolution_m,
-                footprint,
-                z_ref,
-            } = &sensor.kind;
-            let fp = footprint.unwrap_or([scene.tile.x, scene.tile.y]);
-            let size = |lo: f64, hi: f64, what: &str| -> Result<u32> {
-                let cells = (hi - lo) / resolution_m;
-                let r = cells.round();
-                if resolution_m.is_nan()
-                    || *resolution_m <= 0.0
-                    || !cells.is_finite()
-                    || r < 1.0
-                    || (cells - r).abs() > 1e-6 * r.max(1.0)
-                {
-                    return Err(Error::Spec(format!(
-                        "sensor `{}`: footprint {what} {lo}..{hi} is not a whole number of {resolution_m} m pixels",
-                        sensor.name
-                    )));
+            match &sensor.kind {
+                SensorKind::Orthographic {
+                    resolution_m,
+                    footprint,
+                    z_ref,
+                } => {
+                    let fp = footprint.unwrap_or([scene.tile.x, scene.tile.y]);
+                    let width = whole_cells(&sensor.name, fp[0], *resolution_m, "x")?;
+                    let height = whole_cells(&sensor.name, fp[1], *resolution_m, "y")?;
+                    check_pixels(&sensor.name, width, height)?;
+                    let grid = OrthoGrid {
+                        x: [fp[0][0] as f32, fp[0][1] as f32],
+                        y: [fp[1][0] as f32, fp[1][1] as f32],
+                        width,
+                        height,
+                        z_ref: z_ref.unwrap_or(z_ground) as f32,
+                    };
+                    for (vi, view) in sensor.views.iter().enumerate() {
+                        let to_sensor = view_direction(&sensor.name, view)?;
+                        views.push(PassView {
+                            sensor: si,
+                            view: vi,
+                            stream: ((si as u32) << 16) | vi as u32,
+                            grid,
+                            to_sensor,
+                            spp: sensor.spp,
+                            camera: PassCamera::Ortho,
+                            target: sensor.stderr_target,
+                        });
+                    }
                 }
-                Ok(r as u32)
-            };
-            let width = size(fp[0][0], fp[0][1], "x")?;
-            let height = size(fp[1][0], fp[1][1], "y")?;
-            if width as u64 * height as u64 > MAX_VIEW_PIXELS {
-                return Err(Error::Spec(format!(
-                    "sensor `{}`: {width} × {height} pixels exceeds the limit of {MAX_VIEW_PIXELS}",
-                    sensor.name
-                )));
+                SensorKind::Perspective {
+                    position,
+                    look,
+                    up,
+                    fov_deg,
+                    width,
+                    height,
+                } => {
+                    let name = &sensor.name;
+                    if !(*fov_deg > 0.0 && *fov_deg < 180.0) {
+                        return Err(Error::Spec(format!(
+                            "sensor `{name}`: field of view {fov_deg}° must be in (0, 180) for a perspective camera (use a fisheye for a hemisphere)"
+                        )));
+                    }
+                    if *width == 0 || *height == 0 {
+                        return Err(Error::Spec(format!(
+                            "sensor `{name}`: the image needs at least 1 × 1 pixels, not {width} × {height}"
+                        )));
+                    }
+                    check_pixels(name, *width, *height)?;
+                    let pos = camera_position(scene, name, position)?;
+                    let look_v = finite_vec(name, "look", look)?;
+                    let up_v = finite_vec(name, "up", up)?;
+                    let cam = Pinhole::new(pos, look_v, up_v, *fov_deg as f32, *width, *height)
+                        .ok_or_else(|| {
+                            Error::Spec(format!(
+                                "sensor `{name}`: look {look:?} must be non-zero and not parallel to up {up:?}"
+                            ))
+                        })?;
+                    views.push(camera_view(
+                        si,
+                        sensor,
+                        *width,
+                        *height,
+                        -cam.forward,
+                        PassCamera::Pinhole(cam),
+                    ));
+                }
+                SensorKind::Fisheye {
+                    position,
+                    looking_up,
+                    fov_deg,
+                    size,
+                    rings,
+                } => {
+                    let name = &sensor.name;
+                    if !(*fov_deg > 0.0 && *fov_deg <= 180.0) {
+                        return Err(Error::Spec(format!(
+                            "sensor `{name}`: fisheye field of view {fov_deg}° must be in (0, 180]"
+                        )));
+                    }
+                    if *size == 0 || *rings == 0 {
+                        return Err(Error::Spec(format!(
+                            "sensor `{name}`: a fisheye needs size ≥ 1 and rings ≥ 1, not size {size}, rings {rings}"
+                        )));
+                    }
+                    check_pixels(name, *size, *size)?;
+                    let pos = camera_position(scene, name, position)?;
+                    let fish = Fisheye {
+                        position: pos,
+                        looking_up: *looking_up,
+                        half_fov: (*fov_deg as f32).to_radians() * 0.5,
+                        size: *size,
+                    };
+                    let axis = if *looking_up { -Vec3::Z } else { Vec3::Z };
+                    views.push(camera_view(
+                        si,
+                        sensor,
+                        *size,
+                        *size,
+                        axis,
+                        PassCamera::Fisheye(fish),
+                    ));
+                }
+                SensorKind::Brf { cells } => {
+                    let name = &sensor.name;
+                    if scene.tile.boundary != Boundary::Periodic {
+                        return Err(Error::Spec(format!(
+                            "sensor `{name}`: the brf sensor needs the periodic boundary (the BRF of an open plot has no edge-free definition); use orthographic views"
+                        )));
+                    }
+                    if *cells == 0 {
+                        return Err(Error::Spec(format!(
+                            "sensor `{name}`: cells must be at least 1"
+                        )));
+                    }
+                    check_pixels(name, *cells, *cells)?;
+                    let grid = OrthoGrid {
+                        x: prism.x,
+                        y: prism.y,
+                        width: *cells,
+                        height: *cells,
+                        z_ref: prism.z[1],
+                    };
+                    for (vi, view) in sensor.views.iter().enumerate() {
+                        let to_sensor = view_direction(name, view)?;
+                        views.push(PassView {
+                            sensor: si,
+                            view: vi,
+                            stream: (si as u32) << 16,
+                            grid,
+                            to_sensor,
+                            spp: sensor.spp,
+                            camera: PassCamera::Brf,
+                            target: sensor.stderr_target,
+                        });
+                    }
+                }
             }
-            let grid = OrthoGrid {
-                x: [fp[0][0] as f32, fp[0][1] as f32],
-                y: [fp[1][0] as f32, fp[1][1] as f32],
-                width,
-                height,
-                z_ref: z_ref.unwrap_or(z_ground) as f32,
-            };
-            for (vi, view) in sensor.views.iter().enumerate() {
-                if !(0.0..90.0).contains(&view.zenith_deg) {
-                    return Err(Error::Spec(format!(
-                        "sensor `{}`: view zenith {} must be in [0, 90)",
-                        sensor.name, view.zenith_deg
-                    )));
-                }
-                views.push(PassView {
-                    sensor: si,
-                    view: vi,
-                    stream: ((si as u32) << 16) | vi as u32,
-                    grid,
-                    to_sensor: frame::dir_deg(view.zenith_deg, view.azimuth_deg),
-                    spp: sensor.spp,
-                });
+            if let Some(t) = &sensor.stderr_target {
+                check_target(&sensor.name, t, sensor.spp)?;
             }
         }
         Ok(Pass {
             n_bands: n,
             thermal,
             to_sun,
+            direct_fraction,
+            range_um: spec.bands.iter().map(|b| b.range_um).collect(),
             sun_irradiance,
             sky_radiance,
             materials,
@@ -232,4 +352,117 @@ impl Pass {
             views,
         })
     }
+}
+
+/// Cells of `resolution_m` across `range`, which must be a whole number of them.
+fn whole_cells(sensor: &str, range: [f64; 2], resolution_m: f64, what: &str) -> Result<u32> {
+    let (lo, hi) = (range[0], range[1]);
+    let cells = (hi - lo) / resolution_m;
+    let r = cells.round();
+    if resolution_m.is_nan()
+        || resolution_m <= 0.0
+        || !cells.is_finite()
+        || r < 1.0
+        || (cells - r).abs() > 1e-6 * r.max(1.0)
+    {
+        return Err(Error::Spec(format!(
+            "sensor `{sensor}`: footprint {what} {lo}..{hi} is not a whole number of {resolution_m} m pixels"
+        )));
+    }
+    Ok(r as u32)
+}
+
+/// Rejects images over [`MAX_VIEW_PIXELS`].
+fn check_pixels(sensor: &str, width: u32, height: u32) -> Result<()> {
+    if width as u64 * height as u64 > MAX_VIEW_PIXELS {
+        return Err(Error::Spec(format!(
+            "sensor `{sensor}`: {width} × {height} pixels exceeds the limit of {MAX_VIEW_PIXELS}"
+        )));
+    }
+    Ok(())
+}
+
+/// The unit direction toward the sensor of `view`, whose zenith must be in [0, 90).
+fn view_direction(sensor: &str, view: &crate::View) -> Result<Vec3> {
+    if !(0.0..90.0).contains(&view.zenith_deg) {
+        return Err(Error::Spec(format!(
+            "sensor `{sensor}`: view zenith {} must be in [0, 90)",
+            view.zenith_deg
+        )));
+    }
+    Ok(frame::dir_deg(view.zenith_deg, view.azimuth_deg))
+}
+
+/// A finite 3-vector.
+fn finite_vec(sensor: &str, what: &str, v: &[f64; 3]) -> Result<Vec3> {
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err(Error::Spec(format!(
+            "sensor `{sensor}`: {what} {v:?} must be finite"
+        )));
+    }
+    Ok(Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32))
+}
+
+/// A camera position: finite and above the ground (where there is one).
+fn camera_position(scene: &Scene, sensor: &str, p: &[f64; 3]) -> Result<Vec3> {
+    let pos = finite_vec(sensor, "position", p)?;
+    if let Some(h) = scene.ground_height_at(p[0], p[1]) {
+        if p[2] <= h {
+            return Err(Error::Spec(format!(
+                "sensor `{sensor}`: the camera at height {} is below the ground ({h:.3} m at x = {}, y = {})",
+                p[2], p[0], p[1]
+            )));
+        }
+    }
+    Ok(pos)
+}
+
+/// The single view of a camera sensor.
+fn camera_view(
+    si: usize,
+    sensor: &Sensor,
+    width: u32,
+    height: u32,
+    to_sensor: Vec3,
+    camera: PassCamera,
+) -> PassView {
+    PassView {
+        sensor: si,
+        view: 0,
+        stream: (si as u32) << 16,
+        grid: OrthoGrid {
+            x: [0.0, width as f32],
+            y: [0.0, height as f32],
+            width,
+            height,
+            z_ref: 0.0,
+        },
+        to_sensor,
+        spp: sensor.spp,
+        camera,
+        target: sensor.stderr_target,
+    }
+}
+
+/// A target needs a value, positive and finite, and a cap of at least the first round.
+fn check_target(sensor: &str, t: &StderrTarget, spp: u32) -> Result<()> {
+    if t.brf.is_none() && t.bt_k.is_none() {
+        return Err(Error::Spec(format!(
+            "sensor `{sensor}`: stderr_target needs `brf` or `bt` (or both)"
+        )));
+    }
+    for v in [t.brf, t.bt_k].into_iter().flatten() {
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(Error::Spec(format!(
+                "sensor `{sensor}`: stderr_target {v} must be positive and finite"
+            )));
+        }
+    }
+    if t.max_spp < spp {
+        return Err(Error::Spec(format!(
+            "sensor `{sensor}`: stderr_target max_spp {} is below the first round's spp {spp}",
+            t.max_spp
+        )));
+    }
+    Ok(())
 }

@@ -60,6 +60,58 @@ pub enum SensorKind {
         /// Reference-plane height; `None` means the ground's mean height (0 without ground).
         z_ref: Option<f64>,
     },
+    /// A pinhole frame camera (airborne or UAV imager): radiance along rays from `position`.
+    /// Pixels whose rays see the sky are no-data. One view; its angles only label outputs.
+    Perspective {
+        /// Centre of projection (m).
+        position: [f64; 3],
+        /// Look direction (need not be unit).
+        look: [f64; 3],
+        /// The image's up direction (need not be unit or orthogonal to `look`).
+        up: [f64; 3],
+        /// Horizontal full field of view (degrees), 0 < fov < 180.
+        fov_deg: f64,
+        /// Columns.
+        width: u32,
+        /// Rows.
+        height: u32,
+    },
+    /// A hemispherical camera with the equidistant projection, looking up (gap fraction, LAI)
+    /// or down. Samples whose rays escape to the sky add the sky radiance and count as gaps.
+    Fisheye {
+        /// Centre of projection (m).
+        position: [f64; 3],
+        /// Looking up (+z) rather than down.
+        looking_up: bool,
+        /// Full field of view (degrees), 0 < fov ≤ 180.
+        fov_deg: f64,
+        /// Image side in pixels (the image circle is inscribed in the square).
+        size: u32,
+        /// Zenith rings of equal angular width for the gap-fraction table.
+        rings: u32,
+    },
+    /// Image-mean BRF of the whole tile in every view direction at once, from forward paths
+    /// started from the sun and the sky on a `cells` × `cells` grid over the tile's top and
+    /// connected to each direction (docs/PHYSICS_CHOICES.md, "Directional BRF"). Reflective
+    /// bands only (thermal bands of the pass are NaN); periodic boundary only.
+    Brf {
+        /// Photon start cells per tile side; each cell gets `spp` sun and `spp` sky photons.
+        cells: u32,
+    },
+}
+
+/// Sampling in rounds until the standard error is small enough (issue 9, "Target error").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StderrTarget {
+    /// Target standard error of BRF (= π · radiance) in reflective bands; `None`: not checked.
+    pub brf: Option<f64>,
+    /// Target standard error of brightness temperature (K) in thermal bands; `None`: not
+    /// checked.
+    pub bt_k: Option<f64>,
+    /// Require every valid pixel's standard error below the target, not only the image mean's.
+    pub per_pixel: bool,
+    /// Most samples per pixel; sampling stops there even when the target is not met.
+    pub max_spp: u32,
 }
 
 /// A named sensor with one or more views.
@@ -69,10 +121,12 @@ pub struct Sensor {
     pub name: String,
     /// Geometry.
     pub kind: SensorKind,
-    /// Views (one image each).
+    /// Views (one image each; the directions of a `Brf` sensor).
     pub views: Vec<View>,
-    /// Samples per pixel.
+    /// Samples per pixel (with a target: of the first round).
     pub spp: u32,
+    /// Keep sampling until this standard error is reached.
+    pub stderr_target: Option<StderrTarget>,
 }
 
 /// Everything a renderer needs besides the scene.

@@ -106,6 +106,38 @@ impl Scene {
         (area > 0.0).then(|| sum / area)
     }
 
+    /// Height of the ground at (`x`, `y`): the highest ground triangle over that point (wrapped
+    /// into the tile), or `None` without ground or where no ground triangle covers it.
+    pub fn ground_height_at(&self, x: f64, y: f64) -> Option<f64> {
+        let g = self.ground_mesh?;
+        let wrap = |v: f64, lo: f64, hi: f64| lo + (v - lo).rem_euclid(hi - lo);
+        let (px, py) = (
+            wrap(x, self.tile.x[0], self.tile.x[1]),
+            wrap(y, self.tile.y[0], self.tile.y[1]),
+        );
+        let mesh = &self.meshes[g as usize];
+        let mut best: Option<f64> = None;
+        for inst in self.instances.iter().filter(|i| i.mesh == g) {
+            for t in 0..mesh.triangles.len() {
+                let [a, b, c] = mesh.triangle(t).map(|p| inst.transform.transform_point3(p));
+                let (a, b, c) = (a.as_dvec3(), b.as_dvec3(), c.as_dvec3());
+                let det = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+                if det == 0.0 {
+                    continue;
+                }
+                let l1 = ((px - a.x) * (c.y - a.y) - (c.x - a.x) * (py - a.y)) / det;
+                let l2 = ((b.x - a.x) * (py - a.y) - (px - a.x) * (b.y - a.y)) / det;
+                let eps = 1e-9;
+                if l1 < -eps || l2 < -eps || l1 + l2 > 1.0 + eps {
+                    continue;
+                }
+                let z = a.z + l1 * (b.z - a.z) + l2 * (c.z - a.z);
+                best = Some(best.map_or(z, |h: f64| h.max(z)));
+            }
+        }
+        best
+    }
+
     /// The instances the renderers trace: the scene's own, then, under `periodic`, copies
     /// shifted by whole tile periods of every instance whose bounds cross the tile's edge
     /// (PHYSICS.md, "Boundary condition"). Inside the tile's prism the geometry is then exactly
@@ -488,6 +520,23 @@ mod tests {
         assert!((s.ground_mean_height().unwrap() - expect).abs() < 1e-6);
         s.ground_mesh = None;
         assert_eq!(s.ground_mean_height(), None);
+    }
+
+    #[test]
+    fn ground_height_at_interpolates_the_ground_and_wraps() {
+        let mut s = cubes(Boundary::Periodic, &[(5.0, 5.0)]);
+        let g = s.ground_mesh.unwrap() as usize;
+        for p in &mut s.meshes[g].positions {
+            p.z = 0.1 * p.x + 2.0;
+        }
+        let h = s.ground_height_at(3.0, 7.0).expect("covered");
+        assert!((h - 2.3).abs() < 1e-6, "{h}");
+        let w = s
+            .ground_height_at(13.0, -3.0)
+            .expect("wrapped into the tile");
+        assert!((w - 2.3).abs() < 1e-6, "{w}");
+        s.ground_mesh = None;
+        assert_eq!(s.ground_height_at(3.0, 7.0), None);
     }
 
     #[test]

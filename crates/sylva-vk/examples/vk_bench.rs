@@ -143,6 +143,7 @@ fn main() {
                     signed_zenith_deg: None,
                 }],
                 spp: 16,
+                stderr_target: None,
             }],
             min_depth: 3,
             max_depth: 64,

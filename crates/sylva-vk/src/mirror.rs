@@ -1,9 +1,11 @@
 //! Evaluates the GLSL mirror of `sylva_optics` (`shaders/include/optics.glsl`) on a device, so
 //! that a test can compare every mirrored function with its Rust original.
 //!
-//! The compute shader `shaders/test/optics_mirror.comp.glsl` reads 16 words per case and writes
-//! 64. Inputs (f32 values as bits): 0–3 `seed_key, stream, pixel, sample` of an `Rng`; 4–7
-//! uniforms `u1..u4`; 8–10 a unit direction `n`; 11–13 a point `p`. Outputs: 0–3 the stream's
+//! The compute shader `shaders/test/optics_mirror.comp.glsl` reads 32 words per case and writes
+//! 128. Inputs (f32 values as bits): 0–3 `seed_key, stream, pixel, sample` of an `Rng`; 4–7
+//! uniforms `u1..u4`; 8–10 a unit direction `n`; 11–13 a point `p`; 16–29 a `Pinhole`'s
+//! position, forward, right, up, tan_half_x, tan_half_y (40 × 20 pixels); 30 a `Fisheye`'s
+//! half_fov and 31 bit 0 its looking_up (same position, 24 × 24 pixels). Outputs: 0–3 the stream's
 //! first four `next_u32`; 4–5 the next two `next_f32`; 6–8 `sample_cosine(n, u1, u2)`; 9–11 and
 //! 12–14 `basis(n)`; 15–17 `offset_origin(p, n)`; 18–20 `facing_normal(n, normalize(p))`;
 //! 21–23 `choose_lobe` with ρ = (u3/2, u4/2), τ = (0.4 u4, 0.3 u3), u = u1 (lobe 0 none, 1
@@ -14,7 +16,14 @@
 //! 20 × 10 cells over the prism's footprint at z = 0 and c = `cell_point(pixel % 20,
 //! (pixel / 20) % 10, u1, u2)`, v = `sample_cosine(+z, u3, u4)`: 40–43 periodic
 //! `ortho_start(c, v)` (point, ok), 44–47 open (point, ok); 48–50 c; 51–53 `dir(1.5 u1,
-//! 6 u2)`; 54 `seed_key` of the 64-bit seed (stream << 32 | seed_key word).
+//! 6 u2)`; 54 `seed_key` of the 64-bit seed (stream << 32 | seed_key word); 56–58 dp =
+//! `Pinhole::ray_dir(pixel % 40, (pixel / 40) % 20, u1, u2)`; 59–62 df = `Fisheye::ray_dir(pixel
+//! % 24, (pixel / 7) % 24, u1, u2)` (direction, ok); 63–64 `pixel_axis_angle` of that pixel
+//! (angle, ok); 65–68 periodic and 69–72 open `camera_start(position, dp)` (point, ok); when df
+//! exists, 73–76 periodic and 77–80 open `camera_start(position, df)`; 81–83
+//! `photon_start(grid, pixel % 20, (pixel / 20) % 10, u3, u4)`; 84–89 `view_connection` with the
+//! optics of `choose_lobe`, n = 2 bands, n_f = `n`, to_view = v (w0, w1, side, ok). Points and
+//! directions of a `None` are 0.
 
 use crate::buffer::BufferDesc;
 use crate::device::{Context, DeviceSelector};
@@ -24,9 +33,9 @@ use ash::vk;
 use gpu_allocator::MemoryLocation;
 
 /// Words per input case.
-pub const CASE_WORDS: usize = 16;
+pub const CASE_WORDS: usize = 32;
 /// Words per output case.
-pub const RESULT_WORDS: usize = 64;
+pub const RESULT_WORDS: usize = 128;
 
 /// Runs the mirror shader over `cases` on the device `selector` picks (layout in the module
 /// documentation).

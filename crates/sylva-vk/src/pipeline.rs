@@ -13,9 +13,18 @@ pub(crate) mod binding {
     pub const MATERIALS: u32 = 2;
     pub const TRIANGLES: u32 = 3;
     pub const SUMS: u32 = 4;
-    pub const NODATA: u32 = 5;
+    pub const COUNTS: u32 = 5;
     pub const RAYS: u32 = 6;
+    pub const CAMERAS: u32 = 7;
+    pub const DIRECTIONS: u32 = 8;
 }
+
+/// Storage buffers of set 0, in the order [`RtPipeline::write_descriptors`] takes them: pass,
+/// materials, triangles, sums, counts, rays, cameras, directions.
+pub(crate) const STORAGE_BUFFERS: usize = 8;
+
+/// A count of a fisheye pixel outside the image circle (`COUNT_OUTSIDE` in layout.glsl).
+pub(crate) const COUNT_OUTSIDE: u32 = u32::MAX;
 
 /// Slots of the ray counter buffer (`RAY_COUNTER_SLOTS` in layout.glsl).
 pub(crate) const RAY_COUNTER_SLOTS: u64 = 1024;
@@ -67,8 +76,10 @@ impl RtPipeline {
             storage(binding::MATERIALS, vk::ShaderStageFlags::RAYGEN_KHR),
             storage(binding::TRIANGLES, rt_stages),
             storage(binding::SUMS, vk::ShaderStageFlags::RAYGEN_KHR),
-            storage(binding::NODATA, vk::ShaderStageFlags::RAYGEN_KHR),
+            storage(binding::COUNTS, vk::ShaderStageFlags::RAYGEN_KHR),
             storage(binding::RAYS, vk::ShaderStageFlags::RAYGEN_KHR),
+            storage(binding::CAMERAS, vk::ShaderStageFlags::RAYGEN_KHR),
+            storage(binding::DIRECTIONS, vk::ShaderStageFlags::RAYGEN_KHR),
         ];
         let set_layout_info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
         // SAFETY: valid create infos on this device; each object is destroyed in Drop.
@@ -91,7 +102,7 @@ impl RtPipeline {
                 .descriptor_count(1),
             vk::DescriptorPoolSize::default()
                 .ty(vk::DescriptorType::STORAGE_BUFFER)
-                .descriptor_count(6),
+                .descriptor_count(STORAGE_BUFFERS as u32),
         ];
         let pool_info = vk::DescriptorPoolCreateInfo::default()
             .max_sets(1)
@@ -275,7 +286,11 @@ impl RtPipeline {
     }
 
     /// Points the descriptor set at this render's resources.
-    pub fn write_descriptors(&self, tlas: vk::AccelerationStructureKHR, buffers: [&Buffer; 6]) {
+    pub fn write_descriptors(
+        &self,
+        tlas: vk::AccelerationStructureKHR,
+        buffers: [&Buffer; STORAGE_BUFFERS],
+    ) {
         let tlases = [tlas];
         let mut as_write = vk::WriteDescriptorSetAccelerationStructureKHR::default()
             .acceleration_structures(&tlases);
@@ -300,8 +315,10 @@ impl RtPipeline {
             binding::MATERIALS,
             binding::TRIANGLES,
             binding::SUMS,
-            binding::NODATA,
+            binding::COUNTS,
             binding::RAYS,
+            binding::CAMERAS,
+            binding::DIRECTIONS,
         ];
         for (b, info) in order.iter().zip(&infos) {
             writes.push(

@@ -5,16 +5,24 @@ use crate::accel;
 use crate::buffer::{Accel, Buffer, BufferDesc};
 use crate::device::{fault, Context, DeviceSelector};
 use crate::error::{Error, Result};
-use crate::pipeline::{RtPipeline, RAY_COUNTER_SLOTS};
+use crate::pipeline::{RtPipeline, COUNT_OUTSIDE, RAY_COUNTER_SLOTS};
 use ash::vk;
 use std::time::Instant;
-use sylva_optics::gpu::{GpuLaunch, GpuMaterial, GpuPass, GpuTriangle};
-use sylva_render::{BandImage, Pass, Progress, Render, RenderSpec, Renderer, Timing, ViewImage};
+use sylva_optics::gpu::{
+    GpuCamera, GpuLaunch, GpuMaterial, GpuPass, GpuTriangle, CAMERA_BRF, CAMERA_FISHEYE,
+    CAMERA_ORTHO, CAMERA_PINHOLE,
+};
+use sylva_render::{
+    rounds, BandImage, Pass, PassCamera, Progress, Render, RenderSpec, Renderer, Timing, ViewImage,
+};
 use sylva_scene::Scene;
 
 /// Samples per pixel accumulated in the device's `f32` sums before they are folded into the
 /// host's `f64` sums (keeps the `f32` rounding of a sum of squares below about 1e-5 relative).
 const FLUSH_SAMPLES: u32 = 64;
+
+/// Largest sum buffer (bytes): one storage-buffer descriptor, indexed by 32-bit offsets.
+const MAX_SUMS_BYTES: u64 = 1 << 31;
 
 /// Paths per launch on a hardware GPU: a 1000 × 1000 image at 16 spp in one launch.
 const HARDWARE_PATHS_PER_LAUNCH: u64 = 1 << 24;
@@ -253,6 +261,14 @@ impl VulkanRenderer {
             max_depth: pass.max_depth,
             n_materials: materials.len() as u32,
             _pad: 0,
+            photon_sun: pass.direct_fraction,
+            photon_sky: std::array::from_fn(|b| {
+                if b < n && !pass.thermal[b] {
+                    1.0 - pass.direct_fraction[b]
+                } else {
+                    0.0
+                }
+            }),
         };
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
         let pass_buf = self
@@ -261,6 +277,14 @@ impl VulkanRenderer {
         let mat_buf =
             self.ctx
                 .upload_buffer("materials", bytemuck::cast_slice(&materials), storage)?;
+        let groups = view_groups(&pass);
+        let (cameras, directions) = gpu_cameras(&pass, &groups);
+        let cam_buf = self
+            .ctx
+            .upload_buffer("cameras", bytemuck::cast_slice(&cameras), storage)?;
+        let dir_buf =
+            self.ctx
+                .upload_buffer("directions", bytemuck::cast_slice(&directions), storage)?;
         let upload_t0 = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
         let (blas_t, tlas_t, reused) = self.ensure_structures(scene)?;
@@ -283,157 +307,370 @@ impl VulkanRenderer {
         let pipeline = self.pipelines[n - 1].as_ref().expect("created above");
         let ctx = &self.ctx;
 
-        // Image buffers, sized for the largest view.
-        let max_pixels = pass
-            .views
-            .iter()
-            .map(|v| v.grid.width as u64 * v.grid.height as u64)
-            .max()
-            .unwrap_or(0)
-            .max(1);
-        let sums_bytes = 2 * n as u64 * max_pixels * 4;
-        let nodata_bytes = max_pixels * 4;
+        // Sum and count buffers, sized for the largest group: an image's 2 × bands sums per
+        // pixel, or a directional-BRF sensor's 3 × directions × bands floats per cell (sums,
+        // squares and the current sample's values).
+        let mut sums_floats = 1u64;
+        let mut max_pixels = 1u64;
+        for g in &groups {
+            let pv = &pass.views[g.start];
+            let cells = pv.grid.width as u64 * pv.grid.height as u64;
+            let floats = if pv.camera == PassCamera::Brf {
+                3 * g.len() as u64 * n as u64 * cells
+            } else {
+                max_pixels = max_pixels.max(cells);
+                2 * n as u64 * cells
+            };
+            sums_floats = sums_floats.max(floats);
+        }
+        let sums_bytes = sums_floats * 4;
+        if sums_bytes > MAX_SUMS_BYTES {
+            return Err(Error::Limit(format!(
+                "the image sums need {sums_bytes} bytes, over the {MAX_SUMS_BYTES}-byte limit of one storage buffer (fewer pixels, brf cells or directions per sensor)"
+            )));
+        }
+        let counts_bytes = max_pixels * 4;
         let rays_bytes = RAY_COUNTER_SLOTS * 4;
         let image_usage =
             storage | vk::BufferUsageFlags::TRANSFER_SRC | vk::BufferUsageFlags::TRANSFER_DST;
         let sums = ctx.create_buffer(BufferDesc::gpu_only("sums", sums_bytes, image_usage))?;
-        let nodata =
-            ctx.create_buffer(BufferDesc::gpu_only("nodata", nodata_bytes, image_usage))?;
+        let counts =
+            ctx.create_buffer(BufferDesc::gpu_only("counts", counts_bytes, image_usage))?;
         let rays = ctx.create_buffer(BufferDesc::gpu_only("rays", rays_bytes, image_usage))?;
         let readback = ctx.create_buffer(BufferDesc::readback(
             "readback",
-            sums_bytes + nodata_bytes + rays_bytes,
+            sums_bytes + counts_bytes + rays_bytes,
         ))?;
         pipeline.write_descriptors(
             tlas.raw,
-            [&pass_buf, &mat_buf, tri_buf, &sums, &nodata, &rays],
+            [
+                &pass_buf, &mat_buf, tri_buf, &sums, &counts, &rays, &cam_buf, &dir_buf,
+            ],
         );
         stats.device_memory_trace_bytes = ctx.memory().device;
 
-        let total: u64 = pass
-            .views
-            .iter()
-            .map(|v| v.grid.width as u64 * v.grid.height as u64 * v.spp as u64)
-            .sum();
-        progress.start("vulkan trace", total);
-        let mut trace_s = 0.0f64;
-        let mut readback_s = 0.0f64;
-        let mut views = Vec::with_capacity(pass.views.len());
-        let mut total_rays = 0u64;
         let bufs = ImageBuffers {
             sums: &sums,
-            nodata: &nodata,
+            counts: &counts,
             rays: &rays,
             readback: &readback,
         };
-        for pv in &pass.views {
-            let (w, h) = (pv.grid.width, pv.grid.height);
-            let pixels = w as u64 * h as u64;
-            let per_pixel = (self.paths_per_launch / pixels).max(1);
-            let k = per_pixel.min(pv.spp.min(FLUSH_SAMPLES) as u64) as u32;
-            let max_rows = (self.paths_per_launch / w as u64)
-                .min(ctx.limits.max_dispatch / w as u64)
-                .max(1);
-            let rows = if k == 1 {
-                max_rows.min(h as u64) as u32
+        let mut clock = Clock::default();
+        let mut views = Vec::with_capacity(pass.views.len());
+        for g in &groups {
+            let pv = &pass.views[g.start];
+            if pv.camera == PassCamera::Brf {
+                views.extend(self.render_brf(
+                    pipeline,
+                    &bufs,
+                    &pass,
+                    spec,
+                    g.clone(),
+                    progress,
+                    &mut clock,
+                )?);
             } else {
-                h
-            };
-            let used = 2 * n as u64 * pixels * 4;
-
-            let t = Instant::now();
-            self.clear(&bufs)?;
-            readback_s += t.elapsed().as_secs_f64();
-
-            let mut acc = vec![0.0f64; (2 * n as u64 * pixels) as usize];
-            let mut nodata_flags = vec![false; pixels as usize];
-            let mut in_buffer = 0u32;
-            let mut s0 = 0u32;
-            while s0 < pv.spp {
-                let kk = k.min(pv.spp - s0);
-                let mut row0 = 0u32;
-                while row0 < h {
-                    let nrows = rows.min(h - row0);
-                    let launch = GpuLaunch {
-                        grid_x: pv.grid.x,
-                        grid_y: pv.grid.y,
-                        to_sensor: pv.to_sensor.to_array(),
-                        z_ref: pv.grid.z_ref,
-                        width: w,
-                        height: h,
-                        stream: pv.stream,
-                        row0,
-                        sample0: s0,
-                        samples: kk,
-                        _pad: [0; 2],
-                    };
-                    let t = Instant::now();
-                    self.launch(pipeline, &launch, w, nrows)?;
-                    trace_s += t.elapsed().as_secs_f64();
-                    stats.launches += 1;
-                    progress.advance(w as u64 * nrows as u64 * kk as u64);
-                    row0 += nrows;
-                }
-                s0 += kk;
-                in_buffer += kk;
-                let last = s0 == pv.spp;
-                if last || in_buffer + k > FLUSH_SAMPLES {
-                    let t = Instant::now();
-                    let counted =
-                        self.flush(&bufs, used, pixels, last, &mut acc, &mut nodata_flags)?;
-                    total_rays += counted;
-                    readback_s += t.elapsed().as_secs_f64();
-                    in_buffer = 0;
-                }
+                views.push(
+                    self.render_image(pipeline, &bufs, &pass, spec, g.start, progress, &mut clock)?,
+                );
             }
-            let t = Instant::now();
-            let p = pixels as usize;
-            let bands = (0..n)
-                .map(|b| {
-                    BandImage::from_sums(
-                        &acc[2 * b * p..(2 * b + 1) * p],
-                        &acc[(2 * b + 1) * p..(2 * b + 2) * p],
-                        pv.spp,
-                        &nodata_flags,
-                    )
-                })
-                .collect();
-            readback_s += t.elapsed().as_secs_f64();
-            let sensor = &spec.sensors[pv.sensor];
-            views.push(ViewImage {
-                sensor: sensor.name.clone(),
-                view: sensor.views[pv.view].clone(),
-                width: w,
-                height: h,
-                spp: pv.spp,
-                bands,
-                nodata: nodata_flags.iter().filter(|&&f| f).count() as u64,
-            });
         }
-        progress.finish();
         timings.push(Timing {
             stage: "trace".into(),
-            seconds: trace_s,
+            seconds: clock.trace_s,
         });
         timings.push(Timing {
             stage: "readback".into(),
-            seconds: readback_s,
+            seconds: clock.readback_s,
         });
         stats.device_memory_peak_bytes = ctx.memory().device_peak;
-        stats.rays = total_rays;
+        stats.rays = clock.rays;
+        stats.launches = clock.launches;
         stats.timings = timings.clone();
-        drop((readback, rays, nodata, sums, mat_buf, pass_buf));
+        drop((
+            readback, rays, counts, sums, dir_buf, cam_buf, mat_buf, pass_buf,
+        ));
         self.stats = Some(stats);
         Ok(Render {
             backend: "vulkan".into(),
             device: self.ctx.info.description(),
             views,
             timings,
-            rays: total_rays,
+            rays: clock.rays,
         })
     }
 
-    /// Zeroes the sums, the ray counters and the no-data flags.
+    /// Renders image view `vi` of the pass (orthographic, pinhole or fisheye), in rounds while
+    /// its target asks for more samples.
+    #[allow(clippy::too_many_arguments)]
+    fn render_image(
+        &self,
+        p: &RtPipeline,
+        bufs: &ImageBuffers<'_>,
+        pass: &Pass,
+        spec: &RenderSpec,
+        vi: usize,
+        progress: &dyn Progress,
+        clock: &mut Clock,
+    ) -> Result<ViewImage> {
+        let pv = &pass.views[vi];
+        let n = pass.n_bands;
+        let (w, h) = (pv.grid.width, pv.grid.height);
+        let pixels = w as usize * h as usize;
+        let base = GpuLaunch {
+            grid_x: pv.grid.x,
+            grid_y: pv.grid.y,
+            to_sensor: pv.to_sensor.to_array(),
+            z_ref: pv.grid.z_ref,
+            width: w,
+            height: h,
+            stream: pv.stream,
+            view: vi as u32,
+            ..GpuLaunch::default()
+        };
+        let sensor = &spec.sensors[pv.sensor];
+        let mut acc = vec![0.0f64; 2 * n * pixels];
+        let mut counts = vec![0u32; pixels];
+        let t = Instant::now();
+        self.clear(bufs)?;
+        clock.readback_s += t.elapsed().as_secs_f64();
+        let mut done = 0u32;
+        let mut total = pv.spp;
+        loop {
+            progress.start(
+                &format!("vulkan {}", sensor.name),
+                pixels as u64 * (total - done) as u64,
+            );
+            self.trace_range(
+                p,
+                bufs,
+                &base,
+                1,
+                done,
+                total,
+                &mut acc,
+                &mut counts,
+                progress,
+                clock,
+            )?;
+            progress.finish();
+            done = total;
+            let t = Instant::now();
+            let fisheye = matches!(pv.camera, PassCamera::Fisheye(_));
+            let nodata: Vec<bool> = counts
+                .iter()
+                .map(|&c| if fisheye { c == COUNT_OUTSIDE } else { c > 0 })
+                .collect();
+            let bands: Vec<BandImage> = (0..n)
+                .map(|b| {
+                    BandImage::from_sums(
+                        &acc[2 * b * pixels..(2 * b + 1) * pixels],
+                        &acc[(2 * b + 1) * pixels..(2 * b + 2) * pixels],
+                        done,
+                        &nodata,
+                    )
+                })
+                .collect();
+            let gap = fisheye.then(|| {
+                // A gap indicator's square is itself.
+                let g: Vec<f64> = counts
+                    .iter()
+                    .map(|&c| if c == COUNT_OUTSIDE { 0.0 } else { c as f64 })
+                    .collect();
+                BandImage::from_sums(&g, &g, done, &nodata)
+            });
+            clock.readback_s += t.elapsed().as_secs_f64();
+            if let Some(next) = rounds::next_round(pass, pv, &bands, done) {
+                total = next;
+                continue;
+            }
+            return Ok(ViewImage {
+                sensor: sensor.name.clone(),
+                view: sensor.views[pv.view].clone(),
+                width: w,
+                height: h,
+                spp: done,
+                bands,
+                nodata: nodata.iter().filter(|&&f| f).count() as u64,
+                gap,
+            });
+        }
+    }
+
+    /// Renders the directions `group` of one directional-BRF sensor from one set of forward
+    /// photons: 1 × 1 images of each direction's cell-mean radiance (BRF = π · mean) and its
+    /// standard error, in rounds while any direction's target asks for more samples.
+    #[allow(clippy::too_many_arguments)]
+    fn render_brf(
+        &self,
+        p: &RtPipeline,
+        bufs: &ImageBuffers<'_>,
+        pass: &Pass,
+        spec: &RenderSpec,
+        group: std::ops::Range<usize>,
+        progress: &dyn Progress,
+        clock: &mut Clock,
+    ) -> Result<Vec<ViewImage>> {
+        let pv0 = &pass.views[group.start];
+        let n = pass.n_bands;
+        let k_dirs = group.len();
+        let cells = pv0.grid.width as usize * pv0.grid.height as usize;
+        let base = GpuLaunch {
+            grid_x: pv0.grid.x,
+            grid_y: pv0.grid.y,
+            to_sensor: [0.0, 0.0, 1.0],
+            z_ref: pv0.grid.z_ref,
+            width: pv0.grid.width,
+            height: pv0.grid.height,
+            stream: pv0.stream,
+            view: group.start as u32,
+            ..GpuLaunch::default()
+        };
+        let sensor = &spec.sensors[pv0.sensor];
+        let mut acc = vec![0.0f64; 2 * k_dirs * n * cells];
+        let t = Instant::now();
+        self.clear(bufs)?;
+        clock.readback_s += t.elapsed().as_secs_f64();
+        // A photon vertex traces one continuation and up to one connection per direction; an
+        // image path vertex about two rays: launches are shortened by that ratio.
+        let cost = 1 + k_dirs as u64;
+        let mut done = 0u32;
+        let mut total = pv0.spp;
+        loop {
+            progress.start(
+                &format!("vulkan {}", sensor.name),
+                cells as u64 * (total - done) as u64,
+            );
+            self.trace_range(
+                p,
+                bufs,
+                &base,
+                cost,
+                done,
+                total,
+                &mut acc,
+                &mut [],
+                progress,
+                clock,
+            )?;
+            progress.finish();
+            done = total;
+            let images: Vec<Vec<BandImage>> = (0..k_dirs)
+                .map(|k| {
+                    (0..n)
+                        .map(|b| {
+                            if pass.thermal[b] {
+                                return BandImage {
+                                    mean: vec![f32::NAN],
+                                    stderr: vec![f32::NAN],
+                                };
+                            }
+                            let i = k * n + b;
+                            let cell_img = BandImage::from_sums(
+                                &acc[2 * i * cells..(2 * i + 1) * cells],
+                                &acc[(2 * i + 1) * cells..(2 * i + 2) * cells],
+                                done,
+                                &[],
+                            );
+                            let (m, se) = cell_img.image_mean();
+                            BandImage {
+                                mean: vec![m as f32],
+                                stderr: vec![se as f32],
+                            }
+                        })
+                        .collect()
+                })
+                .collect();
+            let next = group
+                .clone()
+                .zip(&images)
+                .filter_map(|(vi, bands)| rounds::next_round(pass, &pass.views[vi], bands, done))
+                .max();
+            if let Some(next) = next {
+                total = next;
+                continue;
+            }
+            return Ok(group
+                .zip(images)
+                .map(|(vi, bands)| ViewImage {
+                    sensor: sensor.name.clone(),
+                    view: sensor.views[pass.views[vi].view].clone(),
+                    width: 1,
+                    height: 1,
+                    spp: done,
+                    bands,
+                    nodata: 0,
+                    gap: None,
+                })
+                .collect());
+        }
+    }
+
+    /// Traces samples `[s_begin, s_end)` over the `base.width` × `base.height` invocations of
+    /// `base` in launches of at most [`VulkanRenderer::paths_per_launch`] / `cost` paths (rows
+    /// of the grid, blocks of samples), folding the device sums into `acc` (the first
+    /// `acc.len()` floats of the sum buffer) and the per-pixel counts into `counts` (none for a
+    /// directional-BRF sensor) at least every [`FLUSH_SAMPLES`] samples and at the end.
+    #[allow(clippy::too_many_arguments)]
+    fn trace_range(
+        &self,
+        p: &RtPipeline,
+        bufs: &ImageBuffers<'_>,
+        base: &GpuLaunch,
+        cost: u64,
+        s_begin: u32,
+        s_end: u32,
+        acc: &mut [f64],
+        counts: &mut [u32],
+        progress: &dyn Progress,
+        clock: &mut Clock,
+    ) -> Result<()> {
+        let (w, h) = (base.width, base.height);
+        let pixels = w as u64 * h as u64;
+        let budget = (self.paths_per_launch / cost.max(1)).max(1);
+        let per_pixel = (budget / pixels).max(1);
+        let k = per_pixel.min(FLUSH_SAMPLES as u64) as u32;
+        let max_rows = (budget / w as u64)
+            .min(self.ctx.limits.max_dispatch / w as u64)
+            .max(1);
+        let rows = if k == 1 {
+            max_rows.min(h as u64) as u32
+        } else {
+            h
+        };
+        let mut in_buffer = 0u32;
+        let mut s0 = s_begin;
+        while s0 < s_end {
+            let kk = k.min(s_end - s0);
+            let mut row0 = 0u32;
+            while row0 < h {
+                let nrows = rows.min(h - row0);
+                let launch = GpuLaunch {
+                    row0,
+                    sample0: s0,
+                    samples: kk,
+                    ..*base
+                };
+                let t = Instant::now();
+                self.launch(p, &launch, w, nrows)?;
+                clock.trace_s += t.elapsed().as_secs_f64();
+                clock.launches += 1;
+                progress.advance(w as u64 * nrows as u64 * kk as u64);
+                row0 += nrows;
+            }
+            s0 += kk;
+            in_buffer += kk;
+            if s0 == s_end || in_buffer + k > FLUSH_SAMPLES {
+                let t = Instant::now();
+                clock.rays += self.flush(bufs, acc, counts)?;
+                clock.readback_s += t.elapsed().as_secs_f64();
+                in_buffer = 0;
+            }
+        }
+        Ok(())
+    }
+
+    /// Zeroes the sums, the ray counters and the per-pixel counts.
     fn clear(&self, b: &ImageBuffers<'_>) -> Result<()> {
         let d = &self.ctx.device;
         self.ctx.submit_and_wait("clearing the image sums", |cmd| {
@@ -441,7 +678,7 @@ impl VulkanRenderer {
             unsafe {
                 d.cmd_fill_buffer(cmd, b.sums.raw, 0, vk::WHOLE_SIZE, 0);
                 d.cmd_fill_buffer(cmd, b.rays.raw, 0, vk::WHOLE_SIZE, 0);
-                d.cmd_fill_buffer(cmd, b.nodata.raw, 0, vk::WHOLE_SIZE, 0);
+                d.cmd_fill_buffer(cmd, b.counts.raw, 0, vk::WHOLE_SIZE, 0);
                 memory_barrier(
                     d,
                     cmd,
@@ -499,20 +736,16 @@ impl VulkanRenderer {
         })
     }
 
-    /// Copies the sums (and, when `last`, the no-data flags) to the host, folds them into `acc`
-    /// and zeroes the device sums; returns the rays counted since the last flush.
-    fn flush(
-        &self,
-        b: &ImageBuffers<'_>,
-        used: u64,
-        pixels: u64,
-        last: bool,
-        acc: &mut [f64],
-        nodata: &mut [bool],
-    ) -> Result<u64> {
+    /// Copies the first `acc.len()` sums, the ray counters and the first `counts.len()`
+    /// per-pixel counts to the host, folds them into `acc` and `counts` (a count of
+    /// [`COUNT_OUTSIDE`] marks the pixel for good) and zeroes the device's copies; returns the
+    /// rays counted since the last flush.
+    fn flush(&self, b: &ImageBuffers<'_>, acc: &mut [f64], counts: &mut [u32]) -> Result<u64> {
         let d = &self.ctx.device;
+        let used = acc.len() as u64 * 4;
         let rays_at = used;
-        let nodata_at = used + RAY_COUNTER_SLOTS * 4;
+        let counts_at = used + RAY_COUNTER_SLOTS * 4;
+        let counts_bytes = counts.len() as u64 * 4;
         self.ctx
             .submit_and_wait("reading back the image sums", |cmd| {
                 // SAFETY: source and destination are alive and large enough; barriers order the
@@ -533,12 +766,12 @@ impl VulkanRenderer {
                             .dst_offset(rays_at)
                             .size(RAY_COUNTER_SLOTS * 4),
                     ));
-                    if last {
+                    if counts_bytes > 0 {
                         regions.push((
-                            b.nodata.raw,
+                            b.counts.raw,
                             vk::BufferCopy::default()
-                                .dst_offset(nodata_at)
-                                .size(pixels * 4),
+                                .dst_offset(counts_at)
+                                .size(counts_bytes),
                         ));
                     }
                     for (src, region) in regions {
@@ -554,6 +787,7 @@ impl VulkanRenderer {
                     );
                     d.cmd_fill_buffer(cmd, b.sums.raw, 0, vk::WHOLE_SIZE, 0);
                     d.cmd_fill_buffer(cmd, b.rays.raw, 0, vk::WHOLE_SIZE, 0);
+                    d.cmd_fill_buffer(cmd, b.counts.raw, 0, vk::WHOLE_SIZE, 0);
                 }
             })?;
         let bytes = b.readback.read();
@@ -565,23 +799,105 @@ impl VulkanRenderer {
             &bytes[rays_at as usize..(rays_at + RAY_COUNTER_SLOTS * 4) as usize],
         );
         let counted = counters.iter().map(|&c| c as u64).sum();
-        if last {
-            let flags: &[u32] =
-                bytemuck::cast_slice(&bytes[nodata_at as usize..(nodata_at + pixels * 4) as usize]);
-            for (n, &f) in nodata.iter_mut().zip(flags) {
-                *n = f != 0;
-            }
+        let flags: &[u32] =
+            bytemuck::cast_slice(&bytes[counts_at as usize..(counts_at + counts_bytes) as usize]);
+        for (c, &f) in counts.iter_mut().zip(flags) {
+            *c = if f == COUNT_OUTSIDE || *c == COUNT_OUTSIDE {
+                COUNT_OUTSIDE
+            } else {
+                c.saturating_add(f).min(COUNT_OUTSIDE - 1)
+            };
         }
         Ok(counted)
     }
 }
 
-/// The per-view image buffers.
+/// The per-render sum and count buffers.
 struct ImageBuffers<'a> {
     sums: &'a Buffer,
-    nodata: &'a Buffer,
+    counts: &'a Buffer,
     rays: &'a Buffer,
     readback: &'a Buffer,
+}
+
+/// What the launches of a render add up to.
+#[derive(Default)]
+struct Clock {
+    trace_s: f64,
+    readback_s: f64,
+    launches: u64,
+    rays: u64,
+}
+
+/// The pass's views in render order, grouped: each image view alone, the consecutive
+/// directions of one directional-BRF sensor together (they share their photons).
+fn view_groups(pass: &Pass) -> Vec<std::ops::Range<usize>> {
+    let mut groups: Vec<std::ops::Range<usize>> = Vec::new();
+    for (i, pv) in pass.views.iter().enumerate() {
+        if let Some(last) = groups.last_mut() {
+            let prev = &pass.views[last.start];
+            if pv.camera == PassCamera::Brf
+                && prev.camera == PassCamera::Brf
+                && prev.sensor == pv.sensor
+            {
+                last.end = i + 1;
+                continue;
+            }
+        }
+        groups.push(i..i + 1);
+    }
+    groups
+}
+
+/// One [`GpuCamera`] per pass view and the direction buffer (every view's `to_sensor`, so that
+/// a directional-BRF group's directions start at its first view's index).
+fn gpu_cameras(pass: &Pass, groups: &[std::ops::Range<usize>]) -> (Vec<GpuCamera>, Vec<[f32; 4]>) {
+    let mut cameras: Vec<GpuCamera> = pass
+        .views
+        .iter()
+        .map(|pv| match pv.camera {
+            PassCamera::Ortho => GpuCamera {
+                kind: CAMERA_ORTHO,
+                ..GpuCamera::default()
+            },
+            PassCamera::Pinhole(c) => GpuCamera {
+                position: c.position.to_array(),
+                kind: CAMERA_PINHOLE,
+                forward: c.forward.to_array(),
+                tan_half_x: c.tan_half_x,
+                right: c.right.to_array(),
+                tan_half_y: c.tan_half_y,
+                up: c.up.to_array(),
+                ..GpuCamera::default()
+            },
+            PassCamera::Fisheye(f) => GpuCamera {
+                position: f.position.to_array(),
+                kind: CAMERA_FISHEYE,
+                half_fov: f.half_fov,
+                looking_up: f.looking_up as u32,
+                ..GpuCamera::default()
+            },
+            PassCamera::Brf => GpuCamera {
+                kind: CAMERA_BRF,
+                ..GpuCamera::default()
+            },
+        })
+        .collect();
+    for g in groups {
+        if pass.views[g.start].camera == PassCamera::Brf {
+            cameras[g.start].dir0 = g.start as u32;
+            cameras[g.start].n_dirs = g.len() as u32;
+        }
+    }
+    let directions = pass
+        .views
+        .iter()
+        .map(|pv| {
+            let v = pv.to_sensor;
+            [v.x, v.y, v.z, 0.0]
+        })
+        .collect();
+    (cameras, directions)
 }
 
 /// A global memory barrier.

@@ -4,7 +4,7 @@
 //! (the comments are checked too).
 
 use std::mem::{offset_of, size_of};
-use sylva_optics::gpu::{GpuLaunch, GpuMaterial, GpuPass, GpuTriangle};
+use sylva_optics::gpu::{GpuCamera, GpuLaunch, GpuMaterial, GpuPass, GpuTriangle};
 
 const LAYOUT: &str = include_str!("../../../shaders/include/layout.glsl");
 
@@ -93,6 +93,8 @@ fn layout_glsl_matches_sylva_optics_gpu() {
             ("max_depth", offset_of!(GpuPass, max_depth)),
             ("n_materials", offset_of!(GpuPass, n_materials)),
             ("_pad", offset_of!(GpuPass, _pad)),
+            ("photon_sun", offset_of!(GpuPass, photon_sun)),
+            ("photon_sky", offset_of!(GpuPass, photon_sky)),
         ],
     );
     check(
@@ -109,9 +111,40 @@ fn layout_glsl_matches_sylva_optics_gpu() {
             ("row0", offset_of!(GpuLaunch, row0)),
             ("sample0", offset_of!(GpuLaunch, sample0)),
             ("samples", offset_of!(GpuLaunch, samples)),
+            ("view", offset_of!(GpuLaunch, view)),
             ("_pad", offset_of!(GpuLaunch, _pad)),
         ],
     );
+    check(
+        "GpuCamera",
+        size_of::<GpuCamera>(),
+        &[
+            ("position", offset_of!(GpuCamera, position)),
+            ("kind", offset_of!(GpuCamera, kind)),
+            ("forward", offset_of!(GpuCamera, forward)),
+            ("tan_half_x", offset_of!(GpuCamera, tan_half_x)),
+            ("right", offset_of!(GpuCamera, right)),
+            ("tan_half_y", offset_of!(GpuCamera, tan_half_y)),
+            ("up", offset_of!(GpuCamera, up)),
+            ("half_fov", offset_of!(GpuCamera, half_fov)),
+            ("looking_up", offset_of!(GpuCamera, looking_up)),
+            ("dir0", offset_of!(GpuCamera, dir0)),
+            ("n_dirs", offset_of!(GpuCamera, n_dirs)),
+            ("_pad", offset_of!(GpuCamera, _pad)),
+        ],
+    );
+    // The camera kinds are the same numbers on both sides.
+    for (name, value) in [
+        ("CAMERA_ORTHO", sylva_optics::gpu::CAMERA_ORTHO),
+        ("CAMERA_PINHOLE", sylva_optics::gpu::CAMERA_PINHOLE),
+        ("CAMERA_FISHEYE", sylva_optics::gpu::CAMERA_FISHEYE),
+        ("CAMERA_BRF", sylva_optics::gpu::CAMERA_BRF),
+    ] {
+        assert!(
+            LAYOUT.contains(&format!("#define {name} {value}u")),
+            "layout.glsl defines {name} as {value}u"
+        );
+    }
     check(
         "GpuMaterial",
         size_of::<GpuMaterial>(),

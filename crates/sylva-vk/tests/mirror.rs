@@ -1,5 +1,7 @@
 //! The GLSL mirror (`shaders/include/optics.glsl`) against `sylva_optics`: the same inputs give
-//! the same random streams bit for bit and the same geometry to 1e-6.
+//! the same random streams bit for bit and the same geometry to 1e-6 (camera rays, whose
+//! trigonometry and normalisation the device may round differently, to 1e-5 relative; points
+//! along them to 1e-5 of max(1, |coordinate|)).
 
 mod common;
 
@@ -7,7 +9,9 @@ use glam::Vec3;
 use sylva_optics::boundary::{Exit, Prism};
 use sylva_optics::estimator::roulette;
 use sylva_optics::rng::{pcg_hash, seed_key, Rng};
-use sylva_optics::sensor::{ortho_start, OrthoGrid};
+use sylva_optics::sensor::{
+    camera_start, ortho_start, photon_start, view_connection, Fisheye, OrthoGrid, Pinhole,
+};
 use sylva_optics::surface::{
     choose_lobe, facing_normal, offset_origin, reflect_probability, sample_cosine, sun_bsdf, Lobe,
     Optics,
@@ -33,6 +37,8 @@ struct Case {
     u: [f32; 4],
     n: Vec3,
     p: Vec3,
+    cam: Pinhole,
+    fish: Fisheye,
 }
 
 fn cases() -> Vec<Case> {
@@ -67,11 +73,25 @@ fn cases() -> Vec<Case> {
             -30.0 + 60.0 * src.next_f32(),
             -0.9 + 10.8 * src.next_f32(),
         );
+        // Cameras above, inside and (open boundary) beside the prism, looking down or up.
+        let position = Vec3::new(p.x, p.y, p.z + 15.0 * u[3] - 2.0);
+        let axis = if i % 3 == 0 { Vec3::Z } else { -Vec3::Z };
+        let look = sample_cosine(axis, u[2], u[3]);
+        let fov = 30.0 + (i % 5) as f32 * 30.0;
+        let cam = Pinhole::new(position, look, Vec3::Y, fov, 40, 20).expect("valid camera");
+        let fish = Fisheye {
+            position,
+            looking_up: i % 2 == 0,
+            half_fov: (0.3 + 0.7 * u[1]) * std::f32::consts::FRAC_PI_2,
+            size: 24,
+        };
         out.push(Case {
             keys: [seed_key(i as u64 * 7919), i >> 2, i * 31, i % 5],
             u,
             n,
             p,
+            cam,
+            fish,
         });
     }
     out
@@ -86,8 +106,84 @@ fn encode(c: &Case) -> [u32; CASE_WORDS] {
     for k in 0..3 {
         w[8 + k] = c.n[k].to_bits();
         w[11 + k] = c.p[k].to_bits();
+        w[16 + k] = c.cam.position[k].to_bits();
+        w[19 + k] = c.cam.forward[k].to_bits();
+        w[22 + k] = c.cam.right[k].to_bits();
+        w[25 + k] = c.cam.up[k].to_bits();
     }
+    w[28] = c.cam.tan_half_x.to_bits();
+    w[29] = c.cam.tan_half_y.to_bits();
+    w[30] = c.fish.half_fov.to_bits();
+    w[31] = c.fish.looking_up as u32;
     w
+}
+
+/// The mirrored camera functions of case `i` (words 56–89, see `sylva_vk::mirror`).
+fn check_cameras(i: usize, c: &Case, out: &[u32; RESULT_WORDS]) {
+    let f = |k: usize| f32::from_bits(out[k]);
+    let [u1, u2, u3, u4] = c.u;
+    let pixel = c.keys[2];
+    let tol = 1e-5f32;
+    let dp = c.cam.ray_dir(pixel % 40, (pixel / 40) % 20, u1, u2);
+    close3("pinhole ray_dir", i, out, 56, dp, tol);
+    let (fc, fr) = (pixel % 24, (pixel / 7) % 24);
+    // Points within rounding of the image circle may fall either side of it.
+    let n = c.fish.size as f32;
+    let (ex, ey) = (
+        2.0 * (fc as f32 + u1) / n - 1.0,
+        1.0 - 2.0 * (fr as f32 + u2) / n,
+    );
+    let near_edge = ((ex * ex + ey * ey).sqrt() - 1.0).abs() < 1e-5;
+    let df = c.fish.ray_dir(fc, fr, u1, u2);
+    if !near_edge {
+        assert_eq!(out[62], df.is_some() as u32, "case {i} fisheye ray_dir ok");
+        if let Some(df) = df {
+            close3("fisheye ray_dir", i, out, 59, df, tol);
+        }
+    }
+    let a = c.fish.pixel_axis_angle(fc, fr);
+    assert_eq!(out[64], a.is_some() as u32, "case {i} pixel_axis_angle ok");
+    if let Some(a) = a {
+        close("pixel_axis_angle", i, f(63), a, tol);
+    }
+    let starts = |d: Vec3, at: usize| {
+        for (periodic, base) in [(true, at), (false, at + 4)] {
+            let got = camera_start(c.cam.position, d, &PRISM, periodic);
+            assert_eq!(
+                out[base + 3],
+                got.is_some() as u32,
+                "case {i} camera_start periodic {periodic} from {} along {d}: {got:?}",
+                c.cam.position
+            );
+            if let Some(q) = got {
+                close3("camera_start", i, out, base, q, tol);
+            }
+        }
+    };
+    starts(dp, 65);
+    if let (Some(df), false) = (df, near_edge) {
+        starts(df, 73);
+    }
+    let ps = photon_start(&GRID, pixel % 20, (pixel / 20) % 10, u3, u4, &PRISM);
+    close3("photon_start", i, out, 81, ps, 1e-6);
+    let mut optics = [Optics::default(); MAX_BANDS];
+    optics[0] = Optics {
+        reflectance: u3 * 0.5,
+        transmittance: u4 * 0.4,
+    };
+    optics[1] = Optics {
+        reflectance: u4 * 0.5,
+        transmittance: u3 * 0.3,
+    };
+    let v = sample_cosine(Vec3::Z, u3, u4);
+    let mut w = [0.0f32; MAX_BANDS];
+    let side = view_connection(&optics, 2, c.n, v, &mut w);
+    close("view_connection w0", i, f(84), w[0], tol);
+    close("view_connection w1", i, f(85), w[1], tol);
+    assert_eq!(out[89], side.is_some() as u32, "case {i} view_connection");
+    if let Some(s) = side {
+        close3("view_connection side", i, out, 86, s, 0.0);
+    }
 }
 
 fn close(what: &str, i: usize, gpu: f32, cpu: f32, tol: f32) {
@@ -207,5 +303,30 @@ fn glsl_mirror_matches_sylva_optics() {
             None => assert_eq!(out[47], 0, "case {i} ortho_start open"),
         }
         close3("dir", i, out, 51, frame::dir(u1 * 1.5, u2 * 6.0), tol);
+        check_cameras(i, c, out);
     }
+    // The cases reach every branch of the camera functions.
+    let count = |k: usize| results.iter().filter(|o| o[k] == 1).count();
+    for (k, what) in [
+        (62, "fisheye rays inside the circle"),
+        (64, "fisheye pixels inside the circle"),
+        (68, "periodic camera starts"),
+        (72, "open camera starts"),
+    ] {
+        let c = count(k);
+        assert!(
+            c > 20 && c < cases.len() - 20,
+            "{what}: {c} of {}",
+            cases.len()
+        );
+    }
+    // View connections through the reflected and the transmitted side.
+    let transmitted = cases
+        .iter()
+        .filter(|c| c.n.dot(sample_cosine(Vec3::Z, c.u[2], c.u[3])) < 0.0)
+        .count();
+    assert!(
+        transmitted > 20 && transmitted < cases.len() - 20,
+        "{transmitted}"
+    );
 }

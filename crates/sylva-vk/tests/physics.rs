@@ -181,8 +181,9 @@ fn thermal_shadow_selects_the_shaded_temperature_through_the_boundary() {
         },
     };
     let mut sensor = ortho_sensor(1.0, 0.0, 0.0, 2);
-    let sylva_render::SensorKind::Orthographic { z_ref, .. } = &mut sensor.kind;
-    *z_ref = Some(0.0);
+    if let sylva_render::SensorKind::Orthographic { z_ref, .. } = &mut sensor.kind {
+        *z_ref = Some(0.0);
+    }
     let spec = spec(vec![tir], (45.0, 90.0), sensor, 5);
     let out = r.render(&scene, &spec, &NoProgress).expect("render");
     let v = &out.views[0];

@@ -99,6 +99,7 @@ pub fn spec(
                 })
                 .collect(),
             spp,
+            stderr_target: None,
         }],
         min_depth: sylva_optics::estimator::DEFAULT_MIN_DEPTH,
         max_depth: sylva_optics::estimator::DEFAULT_MAX_DEPTH,
@@ -197,4 +198,50 @@ pub fn assert_close(what: &str, got: f64, se: f64, want: f64, k: f64, abs_tol: f
         (got - want).abs() <= k * se + abs_tol,
         "{what}: got {got:.6} ± {se:.6}, want {want:.6} (z = {z:.2}, tolerance {k} SE + {abs_tol})"
     );
+}
+
+/// A spec with one sensor of any `kind`, one view per (zenith, azimuth) in degrees (a camera
+/// takes one view, whose angles only label it), and an optional target.
+pub fn sensor_spec(
+    bands: Vec<Band>,
+    sun: (f64, f64),
+    kind: SensorKind,
+    views: &[(f64, f64)],
+    spp: u32,
+    target: Option<sylva_render::StderrTarget>,
+    seed: u64,
+) -> RenderSpec {
+    let mut s = spec(bands, sun, views, 1.0, None, spp, seed);
+    s.sensors[0].kind = kind;
+    s.sensors[0].stderr_target = target;
+    s
+}
+
+/// Whether two renders' views are equal bit for bit (NaN included), with equal ray counts.
+pub fn same_bits(a: &Render, b: &Render) -> bool {
+    let img = |x: &sylva_render::BandImage, y: &sylva_render::BandImage| {
+        x.mean.len() == y.mean.len()
+            && x.mean
+                .iter()
+                .zip(&y.mean)
+                .all(|(p, q)| p.to_bits() == q.to_bits())
+            && x.stderr
+                .iter()
+                .zip(&y.stderr)
+                .all(|(p, q)| p.to_bits() == q.to_bits())
+    };
+    a.rays == b.rays
+        && a.views.len() == b.views.len()
+        && a.views.iter().zip(&b.views).all(|(x, y)| {
+            x.sensor == y.sensor
+                && x.view == y.view
+                && (x.width, x.height, x.spp, x.nodata) == (y.width, y.height, y.spp, y.nodata)
+                && x.bands.len() == y.bands.len()
+                && x.bands.iter().zip(&y.bands).all(|(p, q)| img(p, q))
+                && match (&x.gap, &y.gap) {
+                    (None, None) => true,
+                    (Some(p), Some(q)) => img(p, q),
+                    _ => false,
+                }
+        })
 }

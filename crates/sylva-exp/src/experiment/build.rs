@@ -14,7 +14,6 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use sylva_gen::corn::{self, leaf_stats};
 use sylva_gen::leaf_cloud::{self, DISC_SEGMENTS};
-use sylva_gen::lsystem::{interpret, Limits};
 use sylva_gen::model::{self, instance_transform};
 use sylva_gen::placement::{self, Placed};
 use sylva_gen::seed::derive;
@@ -215,8 +214,14 @@ impl Experiment {
         let lists = self.read_tree_lists()?;
         let claimed = self.check_species(&lists)?;
         let tile_area = self.tile.area();
+        let limits = self.limits();
+        let (mut instances, mut triangles) = (0u64, scene_triangles(&scene));
         for obj in &self.objects {
             let mut placed = self.placements(obj, &lists)?;
+            instances += placed.len() as u64;
+            if let Some(m) = limits.exceeded("max_instances", "instances of the scene", instances) {
+                return Err(self.gen_err(obj, "placement", sylva_gen::Error::Invalid(m)));
+            }
             let mut notes = Vec::new();
             if let Placement::File(l) = &obj.placement {
                 if let Some(names) = &l.species {
@@ -250,6 +255,15 @@ impl Experiment {
                 }
             }
             let built = self.build_geometry(obj)?;
+            triangles += built
+                .iter()
+                .map(|b| b.mesh.triangles.len() as u64)
+                .sum::<u64>();
+            let what = "triangles of the scene's meshes";
+            if let Some(m) = limits.exceeded("max_triangles", what, triangles) {
+                let kind = kind_and_variants(&obj.geometry).0;
+                return Err(self.gen_err(obj, kind, sylva_gen::Error::Invalid(m)));
+            }
             let (kind, variants) = kind_and_variants(&obj.geometry);
             let bounds: Vec<Aabb> = built.iter().map(|b| bounds_with_origin(&b.mesh)).collect();
             let mut o = ObjectReport {
@@ -658,12 +672,12 @@ impl Experiment {
                 let overrides: Vec<(&str, f64)> =
                     params.iter().map(|(n, v)| (n.as_str(), *v)).collect();
                 let seed = seed_of("lsystem");
+                let limits = self.limits();
                 (0..variants.count as u64)
                     .map(|k| {
-                        let word = grammar
-                            .expand(&overrides, derive(seed, k), &Limits::default())
+                        let out = grammar
+                            .build(&overrides, derive(seed, k), &limits.lsystem(), turtle)
                             .map_err(e)?;
-                        let out = interpret(&word, turtle).map_err(e)?;
                         if out.mesh.triangles.is_empty() {
                             return Err(e(sylva_gen::Error::Invalid(
                                 "the L-system draws nothing (no stem width and no leaves)".into(),
@@ -704,7 +718,8 @@ impl Experiment {
                 },
             }
         };
-        let t = terrain::Terrain::from_file(dem).map_err(|e| err(e.to_string()))?;
+        let t = terrain::Terrain::from_file_limited(dem, self.limits().max_dem_cells)
+            .map_err(|e| err(e.to_string()))?;
         let [x0, x1] = self.tile.x;
         let [y0, y1] = self.tile.y;
         for (x, y) in [(x0, y0), (x1, y0), (x1, y1), (x0, y1)] {
@@ -757,6 +772,11 @@ impl Experiment {
         scene.ground_mesh = Some(id);
         Ok(t)
     }
+}
+
+/// Triangles of the meshes already in `scene` (the ground).
+fn scene_triangles(scene: &Scene) -> u64 {
+    scene.meshes.iter().map(|m| m.triangles.len() as u64).sum()
 }
 
 /// Whether `obj` is the first object that reads list `l` (so a note about the list is given

@@ -116,6 +116,7 @@ pub fn ortho_sensor(resolution_m: f64, zenith_deg: f64, azimuth_deg: f64, spp: u
             signed_zenith_deg: None,
         }],
         spp,
+        stderr_target: None,
     }
 }
 
