@@ -100,6 +100,7 @@ fn main() -> Result<()> {
         scene: "trees-50k".into(),
         backend: "vulkan".into(),
         device: "demo".into(),
+        spp: 16,
         generate_s: 1.0,
         accel_build_s: 0.1,
         render_s: 2.0,

@@ -25,13 +25,14 @@
 //! - **Figure 6** ([`principal_plane_figure`] again): the oasis scene at view azimuth 120°,
 //!   view zenith 0…50°, red and NIR BRF and BT anisotropy, simulated only (the measured series
 //!   is not public); with a single series a panel shows no agreement text.
-//! - **Table 1** ([`table`]): run time per scene, backend and device, split into generation,
-//!   acceleration-structure build, render and write, as Markdown and CSV.
+//! - **Table 1** ([`table`]): run time per scene, backend, device and spp, split into
+//!   generation, acceleration-structure build, render and write, as Markdown and CSV.
 //!
 //! The statistics ([`stats::agreement`]) define R² as the squared Pearson correlation.
 //!
-//! Deliberately absent: reading experiment outputs (EXR, `summary.csv`), choosing which data
-//! make a figure, and any CLI; those belong to `sylva-exp` and the binary.
+//! Deliberately absent: reading experiment outputs (EXR, `summary.csv`, `run.json`), choosing
+//! which data make a figure, and any CLI; those belong to the binary (`sylva figures`, module
+//! `figures_cmd` of the `sylva` crate).
 #![warn(missing_docs)]
 
 mod error;

@@ -8,7 +8,8 @@ use crate::io::write_atomic;
 /// One row of the run-time table: one scene rendered by one backend on one device.
 ///
 /// Times are wall-clock seconds; NaN means "not measured or not applicable" and is printed as
-/// `–` in Markdown and as an empty field in CSV.
+/// `–` in Markdown and as an empty field in CSV. `spp` 0 means unknown and is printed the same
+/// way.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct RunTimeRow {
     /// Scene name, e.g. `trees-50k`.
@@ -18,6 +19,8 @@ pub struct RunTimeRow {
     /// Device name as the backend reports it, e.g. `NVIDIA H100 80GB HBM3` or the CPU model
     /// with its core count.
     pub device: String,
+    /// Samples per pixel of the render (rows at different spp are not comparable; 0: unknown).
+    pub spp: u32,
     /// Scene generation (s).
     pub generate_s: f64,
     /// Acceleration-structure build (s): BLAS/TLAS on Vulkan, BVH on the CPU.
@@ -30,10 +33,11 @@ pub struct RunTimeRow {
     pub total_s: f64,
 }
 
-const HEADER: [&str; 8] = [
+const HEADER: [&str; 9] = [
     "Scene",
     "Backend",
     "Device",
+    "spp",
     "Generate (s)",
     "AS build (s)",
     "Render (s)",
@@ -41,9 +45,18 @@ const HEADER: [&str; 8] = [
     "Total (s)",
 ];
 
-const CSV_HEADER: &str = "scene,backend,device,generate_s,accel_build_s,render_s,write_s,total_s";
+const CSV_HEADER: &str =
+    "scene,backend,device,spp,generate_s,accel_build_s,render_s,write_s,total_s";
 
 impl RunTimeRow {
+    fn spp_text(&self, unknown: &str) -> String {
+        if self.spp == 0 {
+            unknown.to_string()
+        } else {
+            self.spp.to_string()
+        }
+    }
+
     fn times(&self) -> [f64; 5] {
         [
             self.generate_s,
@@ -55,16 +68,17 @@ impl RunTimeRow {
     }
 }
 
-/// The table as GitHub-flavoured Markdown: a header row, text columns left-aligned, times
-/// right-aligned with three decimals, `|` in text escaped, one line per row, each ending in `\n`.
+/// The table as GitHub-flavoured Markdown: a header row, text columns left-aligned, spp and
+/// times right-aligned, times with three decimals, `|` in text escaped, one line per row, each ending in `\n`.
 pub fn runtime_markdown(rows: &[RunTimeRow]) -> String {
     let mut out = format!("| {} |\n", HEADER.join(" | "));
-    out.push_str("|---|---|---|---:|---:|---:|---:|---:|\n");
+    out.push_str("|---|---|---|---:|---:|---:|---:|---:|---:|\n");
     for r in rows {
         let mut cells: Vec<String> = [&r.scene, &r.backend, &r.device]
             .iter()
             .map(|s| md_escape(s))
             .collect();
+        cells.push(r.spp_text("–"));
         cells.extend(r.times().iter().map(|&t| {
             if t.is_nan() {
                 "–".to_string()
@@ -77,9 +91,9 @@ pub fn runtime_markdown(rows: &[RunTimeRow]) -> String {
     out
 }
 
-/// The table as CSV (RFC 4180): header `scene,backend,device,generate_s,accel_build_s,
-/// render_s,write_s,total_s`, times at full precision (Rust's shortest round-trip form), NaN as
-/// an empty field, text quoted when it holds a comma, quote or line break; lines end in `\n`.
+/// The table as CSV (RFC 4180): header `scene,backend,device,spp,generate_s,accel_build_s,
+/// render_s,write_s,total_s`, times at full precision (Rust's shortest round-trip form), NaN
+/// (and spp 0) as an empty field, text quoted when it holds a comma, quote or line break; lines end in `\n`.
 pub fn runtime_csv(rows: &[RunTimeRow]) -> String {
     let mut out = format!("{CSV_HEADER}\n");
     for r in rows {
@@ -87,6 +101,7 @@ pub fn runtime_csv(rows: &[RunTimeRow]) -> String {
             .iter()
             .map(|s| csv_field(s))
             .collect();
+        cells.push(r.spp_text(""));
         cells.extend(r.times().iter().map(|&t| {
             if t.is_nan() {
                 String::new()
@@ -138,6 +153,7 @@ mod tests {
                 scene: "trees-50k".into(),
                 backend: "vulkan".into(),
                 device: "NVIDIA H100 80GB HBM3".into(),
+                spp: 16,
                 generate_s: 1.5,
                 accel_build_s: 0.0421,
                 render_s: 2.25,
@@ -148,6 +164,7 @@ mod tests {
                 scene: "trees-50k".into(),
                 backend: "cpu".into(),
                 device: "AMD EPYC 7B13, 2 cores | \"vm\"".into(),
+                spp: 0,
                 generate_s: 1.5,
                 accel_build_s: f64::NAN,
                 render_s: 812.0,
@@ -162,10 +179,10 @@ mod tests {
         assert_eq!(
             runtime_markdown(&rows()),
             "\
-| Scene | Backend | Device | Generate (s) | AS build (s) | Render (s) | Write (s) | Total (s) |
-|---|---|---|---:|---:|---:|---:|---:|
-| trees-50k | vulkan | NVIDIA H100 80GB HBM3 | 1.500 | 0.042 | 2.250 | 0.100 | 3.900 |
-| trees-50k | cpu | AMD EPYC 7B13, 2 cores \\| \"vm\" | 1.500 | – | 812.000 | 0.125 | 815.750 |
+| Scene | Backend | Device | spp | Generate (s) | AS build (s) | Render (s) | Write (s) | Total (s) |
+|---|---|---|---:|---:|---:|---:|---:|---:|
+| trees-50k | vulkan | NVIDIA H100 80GB HBM3 | 16 | 1.500 | 0.042 | 2.250 | 0.100 | 3.900 |
+| trees-50k | cpu | AMD EPYC 7B13, 2 cores \\| \"vm\" | – | 1.500 | – | 812.000 | 0.125 | 815.750 |
 "
         );
     }
@@ -175,9 +192,9 @@ mod tests {
         assert_eq!(
             runtime_csv(&rows()),
             "\
-scene,backend,device,generate_s,accel_build_s,render_s,write_s,total_s
-trees-50k,vulkan,NVIDIA H100 80GB HBM3,1.5,0.0421,2.25,0.1,3.9
-trees-50k,cpu,\"AMD EPYC 7B13, 2 cores | \"\"vm\"\"\",1.5,,812,0.125,815.75
+scene,backend,device,spp,generate_s,accel_build_s,render_s,write_s,total_s
+trees-50k,vulkan,NVIDIA H100 80GB HBM3,16,1.5,0.0421,2.25,0.1,3.9
+trees-50k,cpu,\"AMD EPYC 7B13, 2 cores | \"\"vm\"\"\",,1.5,,812,0.125,815.75
 "
         );
     }

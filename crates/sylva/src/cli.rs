@@ -14,7 +14,8 @@ Examples:
   sylva devices                                     list Vulkan devices and what each lacks
   sylva sweep scenes/sweeps/forest-lut.yaml         a look-up table of simulations
   sylva sweep-merge lut                             join a sharded sweep's tables
-  sylva bench --trees 50000,300000                  the GPU performance sweep";
+  sylva bench --trees 50000,300000                  the GPU performance sweep
+  sylva figures all --output docs/figures           the paper's figures from earlier runs";
 
 /// Sylva: 3D vegetation scenes and what remote-sensing sensors see of them (BRF and thermal
 /// brightness-temperature images), path-traced with Vulkan ray tracing or on the CPU.
@@ -138,6 +139,11 @@ pub enum Command {
         #[arg(short, long)]
         output: Option<PathBuf>,
     },
+    /// Draw the paper's figures (PNG + SVG) or Table 1 (Markdown + CSV) from earlier runs.
+    #[command(
+        after_help = "Examples (docs/REPRODUCE.md):\n  sylva figures fig4 --cpu out/forest385-cpu --vulkan out/forest385-vulkan\n  sylva figures fig6 --oasis out/oasis\n  sylva figures table1 --perf out/perf --bench bench-vulkan.json\n  sylva figures all --output docs/figures"
+    )]
+    Figures(crate::figures_cmd::FiguresArgs),
     /// Time the performance sweep (N instanced trees, 1000 × 1000 nadir, red + NIR).
     #[command(
         after_help = "Example:\n  sylva bench --trees 50000,100000,200000,300000 --backend vulkan,cpu --output bench.json"
@@ -183,8 +189,8 @@ pub struct RenderArgs {
     /// Output folder (default: the experiment's `output`).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
-    /// Samples per pixel for every sensor, instead of each sensor's `spp`.
-    #[arg(long)]
+    /// Samples per pixel for every sensor, instead of each sensor's `spp` (at least 1).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     pub spp: Option<u32>,
     /// CPU threads (default: all cores).
     #[arg(long)]

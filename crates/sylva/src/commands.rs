@@ -30,6 +30,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
             render,
         } => sweep(&experiment, shard.as_deref(), images, no_resume, &render),
         Command::SweepMerge { inputs, output } => sweep_merge(&inputs, output.as_deref()),
+        Command::Figures(args) => crate::figures_cmd::run(&args),
         Command::Tree {
             output,
             height,

@@ -5,6 +5,7 @@
 mod backend;
 mod cli;
 mod commands;
+mod figures_cmd;
 mod progress;
 
 use clap::Parser;
