@@ -156,7 +156,11 @@ fn check_cameras(i: usize, c: &Case, out: &[u32; RESULT_WORDS]) {
                 c.cam.position
             );
             if let Some(q) = got {
-                close3("camera_start", i, out, base, q, tol);
+                // The start is position + d·t (then wrapped): its rounding scales with the
+                // operands, |position| and t, not with the result. Devices that fuse or
+                // approximate the division (NVIDIA) differ from the host by ~|position|·ε.
+                let scale = c.cam.position.abs().max_element().max(1.0);
+                close3("camera_start", i, out, base, q, tol * scale);
             }
         }
     };
