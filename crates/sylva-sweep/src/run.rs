@@ -480,6 +480,9 @@ pub fn run_sweep(
         t_generate += t.elapsed().as_secs_f64();
         let s = &scene.as_ref().expect("built or reused above").1;
 
+        // The --spp override is budgeted per point, as `sylva run` does (limits.max_samples).
+        exp.check_spp_override(opts.spp)
+            .map_err(|e| sweep.point_error(k, e))?;
         let spec = exp.render_spec(opts.spp);
         let t = Instant::now();
         let render = renderer

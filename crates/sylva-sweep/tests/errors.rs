@@ -221,3 +221,29 @@ fn latin_hypercube_points_are_seeded_and_zip_with_lists() {
     let g = sweep(dir.path(), "g.yaml", &with_block(grid));
     assert_eq!(g.len(), 10);
 }
+
+/// A `--spp` override is budgeted as in `sylva run`: over `limits.max_samples` the sweep stops
+/// at its first point with the limit's message, before rendering; within it, it runs.
+#[test]
+fn an_spp_override_over_the_sample_budget_is_refused() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    // 16 pixels × 4 spp = 64 samples per point, within a budget of 1000; --spp 100 is 1600.
+    let text = format!(
+        "{FLAT}limits: {{max_samples: 1000}}\nsweep:\n  parameters:\n    \
+         rho: {{path: materials.soil.optics.red.reflectance, values: [0.2, 0.4]}}\n"
+    );
+    let s = sweep(dir.path(), "budget.yaml", &text);
+    let opts = |spp| sylva_sweep::SweepOptions {
+        output: Some(dir.path().join(format!("out{spp}"))),
+        spp: Some(spp),
+        ..sylva_sweep::SweepOptions::default()
+    };
+    let mut r = sylva_cpu::CpuRenderer::new(Some(1));
+    let e = sylva_sweep::run_sweep(&s, &mut r, &opts(100))
+        .err()
+        .expect("over the budget")
+        .to_string();
+    assert!(e.contains("max_samples"), "{e}");
+    assert_eq!(r.accel_builds(), 0, "nothing was rendered");
+    sylva_sweep::run_sweep(&s, &mut r, &opts(8)).expect("within the budget");
+}
