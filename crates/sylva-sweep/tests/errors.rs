@@ -239,10 +239,10 @@ fn an_spp_override_over_the_sample_budget_is_refused() {
         ..sylva_sweep::SweepOptions::default()
     };
     let mut r = sylva_cpu::CpuRenderer::new(Some(1));
-    let e = sylva_sweep::run_sweep(&s, &mut r, &opts(100))
-        .err()
-        .expect("over the budget")
-        .to_string();
+    let Err(e) = sylva_sweep::run_sweep(&s, &mut r, &opts(100)) else {
+        panic!("--spp 100 is over the budget");
+    };
+    let e = e.to_string();
     assert!(e.contains("max_samples"), "{e}");
     assert_eq!(r.accel_builds(), 0, "nothing was rendered");
     sylva_sweep::run_sweep(&s, &mut r, &opts(8)).expect("within the budget");
