@@ -214,6 +214,18 @@ fn run(path: &Path, scene_file: Option<&Path>, args: &RenderArgs) -> anyhow::Res
 
 fn validate(path: &Path) -> anyhow::Result<()> {
     let exp = load(path)?;
+    // A camera's height above a DEM ground is known only once the ground is built: build the
+    // scene for experiments with cameras and check every sensor against it (with the line).
+    let cameras = exp.sensors.iter().any(|s| {
+        matches!(
+            s.kind,
+            sylva_render::SensorKind::Perspective { .. } | sylva_render::SensorKind::Fisheye { .. }
+        )
+    });
+    if cameras {
+        let scene = exp.build_scene()?;
+        exp.check_render(&scene, None)?;
+    }
     let views: usize = exp.sensors.iter().map(|s| s.views.len()).sum();
     println!(
         "{}: ok ({} materials, {} objects, {} bands, {} sensors with {} views)",
