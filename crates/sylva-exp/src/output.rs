@@ -15,7 +15,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use sylva_optics::sensor::Fisheye;
 use sylva_optics::thermal::{band_centre_temperature, planck_dt, PlanckTable};
-use sylva_render::{BandImage, BandKind, Render, SensorKind, StderrTarget, Timing, ViewImage};
+use sylva_render::{rounds, BandKind, Render, SensorKind, Timing, ViewImage};
 
 /// What the caller adds to `run.json`: its own stage timings, notes and options.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -315,62 +315,6 @@ struct QuicklookJson {
     colour_map: Option<&'static str>,
 }
 
-/// The standard error of each band of a view in the target's unit — BRF (π · radiance) in
-/// reflective bands, brightness temperature (K) in thermal bands (`tables[b]` is `Some`) — for
-/// the image mean or, with `per_pixel`, the largest over valid pixels; NaN without a valid
-/// pixel. The same numbers as [`sylva_render::rounds::achieved_error`], which needs a `Pass`.
-pub fn achieved_error(
-    tables: &[Option<PlanckTable>],
-    bands: &[BandImage],
-    per_pixel: bool,
-) -> Vec<f64> {
-    bands
-        .iter()
-        .enumerate()
-        .map(|(b, img)| {
-            let table = tables.get(b).and_then(Option::as_ref);
-            let in_unit = |mean: f64, se: f64| match table {
-                Some(t) => t.temperature_stderr(mean, se),
-                None => std::f64::consts::PI * se,
-            };
-            if per_pixel {
-                let mut worst = f64::NAN;
-                for (m, e) in img.mean.iter().zip(&img.stderr) {
-                    if m.is_finite() {
-                        let v = in_unit(*m as f64, *e as f64);
-                        // As `!(v <= worst)` in `rounds::achieved_error`.
-                        if v.is_nan() || worst.is_nan() || v > worst {
-                            worst = v;
-                        }
-                    }
-                }
-                worst
-            } else {
-                let (m, se) = img.image_mean();
-                if m.is_finite() {
-                    in_unit(m, se)
-                } else {
-                    f64::NAN
-                }
-            }
-        })
-        .collect()
-}
-
-/// Whether every band with a target reached it (a band without valid pixels counts as met, as
-/// in [`sylva_render::rounds::target_met`]).
-fn target_met(target: &StderrTarget, tables: &[Option<PlanckTable>], err: &[f64]) -> bool {
-    err.iter().enumerate().all(|(b, &e)| {
-        let t = if tables.get(b).is_some_and(Option::is_some) {
-            target.bt_k
-        } else {
-            target.brf
-        };
-        t.is_none_or(|t| e.is_nan() || e <= t)
-    })
-}
-
-/// The optics crate's fisheye of a fisheye sensor (as `Pass::new` builds it), and its rings.
 fn fisheye_of(kind: &SensorKind) -> Option<(Fisheye, u32)> {
     match *kind {
         SensorKind::Fisheye {
@@ -526,8 +470,8 @@ pub fn write_outputs(
     let view_fields = |sensor: &sylva_render::Sensor, v: &ViewImage| {
         let (target, achieved, met) = match &sensor.stderr_target {
             Some(t) => {
-                let err = achieved_error(&tables, &v.bands, t.per_pixel);
-                let met = target_met(t, &tables, &err);
+                let err = rounds::achieved_error_in(&tables, &v.bands, t.per_pixel);
+                let met = rounds::target_met_in(t, &tables, &err);
                 let by_band: BTreeMap<String, f64> = names
                     .iter()
                     .zip(&err)

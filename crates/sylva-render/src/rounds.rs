@@ -10,15 +10,12 @@ use crate::{BandImage, Pass, PassView, StderrTarget};
 use sylva_optics::sensor::Fisheye;
 use sylva_optics::thermal::PlanckTable;
 
-/// The standard error of each band of a view in its target's unit — BRF (π · radiance) in
-/// reflective bands, brightness temperature (K) in thermal bands — for the image mean or, with
-/// `per_pixel`, the largest over valid pixels. NaN where the band has no valid pixel.
-pub fn achieved_error(pass: &Pass, bands: &[BandImage], per_pixel: bool) -> Vec<f64> {
-    bands
-        .iter()
-        .enumerate()
-        .map(|(b, img)| {
-            let table = if pass.thermal[b] {
+/// The Planck table of each thermal band of the pass (`None` for reflective bands): what
+/// [`achieved_error_in`] needs to express errors in kelvin.
+pub fn thermal_tables(pass: &Pass) -> Vec<Option<PlanckTable>> {
+    (0..pass.n_bands)
+        .map(|b| {
+            if pass.thermal[b] {
                 pass.range_um
                     .get(b)
                     .copied()
@@ -26,19 +23,40 @@ pub fn achieved_error(pass: &Pass, bands: &[BandImage], per_pixel: bool) -> Vec<
                     .map(PlanckTable::new)
             } else {
                 None
-            };
-            let in_unit = |mean: f64, se: f64| -> f64 {
-                match &table {
-                    Some(t) => t.temperature_stderr(mean, se),
-                    None => std::f64::consts::PI * se,
-                }
+            }
+        })
+        .collect()
+}
+
+/// The standard error of each band of a view in its target's unit — BRF (π · radiance) in
+/// reflective bands, brightness temperature (K) in thermal bands — for the image mean or, with
+/// `per_pixel`, the largest over valid pixels. NaN where the band has no valid pixel.
+pub fn achieved_error(pass: &Pass, bands: &[BandImage], per_pixel: bool) -> Vec<f64> {
+    achieved_error_in(&thermal_tables(pass), bands, per_pixel)
+}
+
+/// [`achieved_error`] with the thermal bands' tables given (`tables[b]` is `Some` for a
+/// thermal band), for callers that hold no `Pass` (the output writer).
+pub fn achieved_error_in(
+    tables: &[Option<PlanckTable>],
+    bands: &[BandImage],
+    per_pixel: bool,
+) -> Vec<f64> {
+    bands
+        .iter()
+        .enumerate()
+        .map(|(b, img)| {
+            let table = tables.get(b).and_then(Option::as_ref);
+            let in_unit = |mean: f64, se: f64| match table {
+                Some(t) => t.temperature_stderr(mean, se),
+                None => std::f64::consts::PI * se,
             };
             if per_pixel {
                 let mut worst = f64::NAN;
                 for (m, e) in img.mean.iter().zip(&img.stderr) {
                     if m.is_finite() {
                         let v = in_unit(*m as f64, *e as f64);
-                        if worst.is_nan() || v > worst {
+                        if v.is_nan() || worst.is_nan() || v > worst {
                             worst = v;
                         }
                     }
@@ -58,18 +76,21 @@ pub fn achieved_error(pass: &Pass, bands: &[BandImage], per_pixel: bool) -> Vec<
 
 /// Whether every band with a target in its unit has reached it.
 pub fn target_met(pass: &Pass, target: &StderrTarget, bands: &[BandImage]) -> bool {
-    let err = achieved_error(pass, bands, target.per_pixel);
+    let tables = thermal_tables(pass);
+    let err = achieved_error_in(&tables, bands, target.per_pixel);
+    target_met_in(target, &tables, &err)
+}
+
+/// [`target_met`] from achieved errors `err` (in the unit of each band's target); a band
+/// without valid pixels (NaN) counts as met, since more samples cannot improve it.
+pub fn target_met_in(target: &StderrTarget, tables: &[Option<PlanckTable>], err: &[f64]) -> bool {
     err.iter().enumerate().all(|(b, &e)| {
-        let t = if pass.thermal[b] {
+        let t = if tables.get(b).is_some_and(Option::is_some) {
             target.bt_k
         } else {
             target.brf
         };
-        match t {
-            None => true,
-            // A band without valid pixels cannot improve with more samples.
-            Some(t) => e.is_nan() || e <= t,
-        }
+        t.is_none_or(|t| e.is_nan() || e <= t)
     })
 }
 
