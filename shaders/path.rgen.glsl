@@ -172,19 +172,8 @@ uint path_loop(vec3 o, vec3 d, inout Rng rng, Prism prism, bool periodic,
             L[b] += beta[b] * (sunlit ? materials[mi].emission_sunlit[b]
                                       : materials[mi].emission_shaded[b]);
         }
-        if (depth + 1u == g_pass.max_depth) {
-            break;
-        }
-        uint lobe = choose_lobe(rho, tau, n, rng_next_f32(rng), beta);
-        if (lobe == LOBE_NONE) {
-            break;
-        }
-        vec3 n_out = lobe == LOBE_REFLECT ? n_f : -n_f;
-        float u1 = rng_next_f32(rng);
-        float u2 = rng_next_f32(rng);
-        d = sample_cosine(n_out, u1, u2);
-        o = offset_origin(x, n_out);
-        if (depth + 1u >= g_pass.min_depth && !roulette(beta, n, rng_next_f32(rng))) {
+        if (!next_segment(rho, tau, n, x, n_f, depth, g_pass.min_depth, g_pass.max_depth, rng,
+                          beta, o, d)) {
             break;
         }
     }
@@ -277,19 +266,8 @@ void photon_loop(vec3 o, vec3 d, inout Rng rng, float E[MAX_BANDS], GpuCamera ca
                 }
             }
         }
-        if (depth + 1u == g_pass.max_depth) {
-            break;
-        }
-        uint lobe = choose_lobe(rho, tau, n, rng_next_f32(rng), beta);
-        if (lobe == LOBE_NONE) {
-            break;
-        }
-        vec3 n_out = lobe == LOBE_REFLECT ? n_f : -n_f;
-        float u1 = rng_next_f32(rng);
-        float u2 = rng_next_f32(rng);
-        d = sample_cosine(n_out, u1, u2);
-        o = offset_origin(x, n_out);
-        if (depth + 1u >= g_pass.min_depth && !roulette(beta, n, rng_next_f32(rng))) {
+        if (!next_segment(rho, tau, n, x, n_f, depth, g_pass.min_depth, g_pass.max_depth, rng,
+                          beta, o, d)) {
             break;
         }
     }

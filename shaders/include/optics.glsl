@@ -200,6 +200,30 @@ bool roulette(inout float beta[MAX_BANDS], uint n, float u) {
     return true;
 }
 
+// Mirrors sylva_optics::estimator::next_segment: the step from a path vertex to the next
+// segment (backward paths and forward photons alike). Draws lobe, u1, u2, roulette in that
+// order; false when the path ends (then o and d are left as they were).
+bool next_segment(float rho[MAX_BANDS], float tau[MAX_BANDS], uint n, vec3 x, vec3 n_f,
+                  uint depth, uint min_depth, uint max_depth, inout Rng rng,
+                  inout float beta[MAX_BANDS], inout vec3 o, inout vec3 d) {
+    if (depth + 1u == max_depth) {
+        return false;
+    }
+    uint lobe = choose_lobe(rho, tau, n, rng_next_f32(rng), beta);
+    if (lobe == LOBE_NONE) {
+        return false;
+    }
+    vec3 n_out = lobe == LOBE_REFLECT ? n_f : -n_f;
+    float u1 = rng_next_f32(rng);
+    float u2 = rng_next_f32(rng);
+    d = sample_cosine(n_out, u1, u2);
+    o = offset_origin(x, n_out);
+    if (depth + 1u >= min_depth && !roulette(beta, n, rng_next_f32(rng))) {
+        return false;
+    }
+    return true;
+}
+
 // ---------------------------------------------------------------------------------------------
 // boundary
 

@@ -5,10 +5,10 @@
 use crate::trace::{Traced, World};
 use glam::Vec3;
 use std::ops::Range;
-use sylva_optics::estimator::roulette;
+use sylva_optics::estimator::next_segment;
 use sylva_optics::rng::Rng;
 use sylva_optics::sensor::{photon_start, view_connection};
-use sylva_optics::surface::{choose_lobe, facing_normal, offset_origin, sample_cosine, Lobe};
+use sylva_optics::surface::{facing_normal, offset_origin, sample_cosine};
 use sylva_optics::{Bands, MAX_BANDS};
 use sylva_render::{Pass, PassView};
 
@@ -151,18 +151,19 @@ fn photon(
                 }
             }
         }
-        if depth + 1 == pass.max_depth {
-            break;
-        }
-        let Some(lobe) = choose_lobe(&m.optics, n, rng.next_f32(), &mut beta) else {
+        let Some((o_next, d_next)) = next_segment(
+            &m.optics,
+            n,
+            x,
+            n_f,
+            depth,
+            pass.min_depth,
+            pass.max_depth,
+            rng,
+            &mut beta,
+        ) else {
             break;
         };
-        let n_out = if lobe == Lobe::Reflect { n_f } else { -n_f };
-        let (u1, u2) = (rng.next_f32(), rng.next_f32());
-        d = sample_cosine(n_out, u1, u2);
-        o = offset_origin(x, n_out);
-        if depth + 1 >= pass.min_depth && !roulette(&mut beta, n, rng.next_f32()) {
-            break;
-        }
+        (o, d) = (o_next, d_next);
     }
 }

@@ -1,6 +1,8 @@
 //! Path-termination rules of the estimator (PHYSICS.md, "Estimator", step 3).
 
-use crate::Bands;
+use crate::rng::Rng;
+use crate::surface::{choose_lobe, offset_origin, sample_cosine, Lobe, Optics};
+use crate::{Bands, Vec3};
 
 /// Default depth after which Russian roulette starts.
 pub const DEFAULT_MIN_DEPTH: u32 = 3;
@@ -24,6 +26,39 @@ pub fn roulette(beta: &mut Bands<f32>, n: usize, u: f32) -> bool {
         *b *= inv;
     }
     true
+}
+
+/// The step from a path vertex at `x` (facing normal `n_f`, the side the path arrived on) to
+/// the next segment, shared by the backward sensor paths and the forward photons of the
+/// directional-BRF sensor: stop at `max_depth`; choose the lobe (updating β); draw a cosine
+/// direction on its side; offset the origin; from depth + 1 ≥ `min_depth` play Russian
+/// roulette. Random numbers in that order: lobe, u1, u2, roulette. Returns the next origin and
+/// direction, or `None` when the path ends. Mirrored by `next_segment` in optics.glsl.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn next_segment(
+    optics: &Bands<Optics>,
+    n: usize,
+    x: Vec3,
+    n_f: Vec3,
+    depth: u32,
+    min_depth: u32,
+    max_depth: u32,
+    rng: &mut Rng,
+    beta: &mut Bands<f32>,
+) -> Option<(Vec3, Vec3)> {
+    if depth + 1 == max_depth {
+        return None;
+    }
+    let lobe = choose_lobe(optics, n, rng.next_f32(), beta)?;
+    let n_out = if lobe == Lobe::Reflect { n_f } else { -n_f };
+    let (u1, u2) = (rng.next_f32(), rng.next_f32());
+    let d = sample_cosine(n_out, u1, u2);
+    let o = offset_origin(x, n_out);
+    if depth + 1 >= min_depth && !roulette(beta, n, rng.next_f32()) {
+        return None;
+    }
+    Some((o, d))
 }
 
 #[cfg(test)]
