@@ -91,49 +91,55 @@ impl Scene {
     /// Mean height of the ground mesh's instances, weighted by horizontal triangle area; `None`
     /// without ground.
     pub fn ground_mean_height(&self) -> Option<f64> {
-        let g = self.ground_mesh?;
+        self.ground_mesh?;
         let mut sum = 0.0f64;
         let mut area = 0.0f64;
-        for inst in self.instances.iter().filter(|i| i.mesh == g) {
-            let mesh = &self.meshes[g as usize];
-            for t in 0..mesh.triangles.len() {
-                let [a, b, c] = mesh.triangle(t).map(|p| inst.transform.transform_point3(p));
-                let w = ((b - a).cross(c - a).z.abs() * 0.5) as f64;
-                sum += w * (a.z + b.z + c.z) as f64 / 3.0;
-                area += w;
-            }
+        for [a, b, c] in self.ground_triangles() {
+            let w = ((b - a).cross(c - a).z.abs() * 0.5) as f64;
+            sum += w * (a.z + b.z + c.z) as f64 / 3.0;
+            area += w;
         }
         (area > 0.0).then(|| sum / area)
+    }
+
+    /// The ground's triangles in world coordinates, over every instance of the ground mesh
+    /// (empty without ground).
+    fn ground_triangles(&self) -> impl Iterator<Item = [Vec3; 3]> + '_ {
+        let g = self.ground_mesh;
+        self.instances
+            .iter()
+            .filter(move |i| Some(i.mesh) == g)
+            .flat_map(move |inst| {
+                let mesh = &self.meshes[inst.mesh as usize];
+                (0..mesh.triangles.len())
+                    .map(move |t| mesh.triangle(t).map(|p| inst.transform.transform_point3(p)))
+            })
     }
 
     /// Height of the ground at (`x`, `y`): the highest ground triangle over that point (wrapped
     /// into the tile), or `None` without ground or where no ground triangle covers it.
     pub fn ground_height_at(&self, x: f64, y: f64) -> Option<f64> {
-        let g = self.ground_mesh?;
+        self.ground_mesh?;
         let wrap = |v: f64, lo: f64, hi: f64| lo + (v - lo).rem_euclid(hi - lo);
         let (px, py) = (
             wrap(x, self.tile.x[0], self.tile.x[1]),
             wrap(y, self.tile.y[0], self.tile.y[1]),
         );
-        let mesh = &self.meshes[g as usize];
         let mut best: Option<f64> = None;
-        for inst in self.instances.iter().filter(|i| i.mesh == g) {
-            for t in 0..mesh.triangles.len() {
-                let [a, b, c] = mesh.triangle(t).map(|p| inst.transform.transform_point3(p));
-                let (a, b, c) = (a.as_dvec3(), b.as_dvec3(), c.as_dvec3());
-                let det = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
-                if det == 0.0 {
-                    continue;
-                }
-                let l1 = ((px - a.x) * (c.y - a.y) - (c.x - a.x) * (py - a.y)) / det;
-                let l2 = ((b.x - a.x) * (py - a.y) - (px - a.x) * (b.y - a.y)) / det;
-                let eps = 1e-9;
-                if l1 < -eps || l2 < -eps || l1 + l2 > 1.0 + eps {
-                    continue;
-                }
-                let z = a.z + l1 * (b.z - a.z) + l2 * (c.z - a.z);
-                best = Some(best.map_or(z, |h: f64| h.max(z)));
+        for tri in self.ground_triangles() {
+            let [a, b, c] = tri.map(|p| p.as_dvec3());
+            let det = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+            if det == 0.0 {
+                continue;
             }
+            let l1 = ((px - a.x) * (c.y - a.y) - (c.x - a.x) * (py - a.y)) / det;
+            let l2 = ((b.x - a.x) * (py - a.y) - (px - a.x) * (b.y - a.y)) / det;
+            let eps = 1e-9;
+            if l1 < -eps || l2 < -eps || l1 + l2 > 1.0 + eps {
+                continue;
+            }
+            let z = a.z + l1 * (b.z - a.z) + l2 * (c.z - a.z);
+            best = Some(best.map_or(z, |h: f64| h.max(z)));
         }
         best
     }
