@@ -1,14 +1,13 @@
 # The seed paper's sparse forest (scenes/forest385.yaml) seen in the 31 directions of the solar
 # principal plane (view zeniths -75...75 deg in steps of 5 deg, + on the sun's side) by ONE
-# directional-BRF sensor (issue 9): forward photons from the sun and the sky start on a 128 x 128
-# grid over the tile and every scattering vertex is connected to all 31 directions at once, with
-# the shadow test toward each (docs/PHYSICS_CHOICES.md, "Directional BRF"). The result is each
-# direction's image-mean BRF with its standard error (principal_plane.brf.csv and summary.csv),
-# which must agree with the means of forest385.yaml's 31 orthographic images within noise, at a
-# fraction of their cost.
+# directional-BRF sensor (issue 9): every sample starts on a 128 x 128 grid over the tile along
+# one of the 31 directions, its first hit is tested for visibility from the other 30, and one
+# backward radiance estimate serves every direction that sees it (docs/PHYSICS_CHOICES.md,
+# "Directional BRF"). The result is each direction's image-mean BRF (red, NIR) and brightness
+# temperature (TIR) with its standard error (principal_plane.brf.csv and summary.csv), which
+# must agree with the means of forest385.yaml's 31 orthographic images within noise.
 #
-# The scene is forest385.yaml's, unchanged but for the bands: a brf sensor estimates reflective
-# bands only (thermal bands would be NaN), so the TIR band and the temperatures are left out.
+# The scene is forest385.yaml's, unchanged.
 #
 # Run:  sylva run scenes/forest385-brf.yaml
 name: forest385-brf
@@ -41,25 +40,33 @@ materials:
     optics:
       red: {reflectance: 0.12}
       nir: {reflectance: 0.25}
+      tir: {emissivity: 0.95}        # opaque: rho = 1 - eps
+    temperature: {sunlit: 318.0, shaded: 301.0}
   leaf:
     optics:
       red: {reflectance: 0.06, transmittance: 0.03}
       nir: {reflectance: 0.45, transmittance: 0.45}
+      tir: {reflectance: 0.02, transmittance: 0.01}   # eps = 0.97
+    temperature: {sunlit: 303.0, shaded: 298.0}
   bark:
     optics:
       red: {reflectance: 0.10}
       nir: {reflectance: 0.30}
+      tir: {emissivity: 0.95}
+    temperature: {sunlit: 306.0, shaded: 299.0}
 bands:
   red: {range_um: [0.59, 0.67], direct_fraction: 0.876}
   nir: {range_um: [0.85, 1.00], direct_fraction: 0.923}
+  tir: {range_um: [7.5, 14.0], thermal: {sky_temperature: 260.0}}
 illumination:
   sun: {zenith: 34.4, azimuth: 122.8}
 sensors:
   principal_plane:
     brf:
-      cells: 128                                   # photon start cells per tile side
+      cells: 320                                   # start cells per tile side (fills a GPU)
       principal_plane: {zeniths: [-75, 75, 5]}     # 31 directions, + on the sun's side
-    spp: 8                                         # 8 sun and 8 sky photons per cell
-    stderr_target: {brf: 0.001, max_spp: 64}       # more photons until every direction's BRF
-                                                   # standard error is below 0.001 (or 64 per cell)
+    spp: 8                                         # samples per cell
+    stderr_target: {brf: 0.001, bt: 0.05, max_spp: 64}   # more samples until every direction's
+                                                   # BRF standard error is below 0.001 and its
+                                                   # BT's below 0.05 K (or 64 per cell)
 output: ../out/forest385-brf

@@ -1,8 +1,8 @@
 #version 460
-// The ray-generation shader: one invocation per pixel of the launch's rows (per photon cell for
+// The ray-generation shader: one invocation per pixel of the launch's rows (per start cell of
 // a directional-BRF sensor), looping over the launch's samples and, per sample, over path
 // vertices without recursion, exactly as docs/PHYSICS_CHOICES.md ("One sample", "Tracing inside
-// the periodic prism") and ISSUE 9's sample semantics (cameras, forward photons). Every physical
+// the periodic prism") and ISSUE 9's sample semantics (cameras, directional BRF). Every physical
 // quantity comes from include/optics.glsl; this file only traces and keeps the books.
 #extension GL_EXT_ray_tracing : require
 #extension GL_EXT_scalar_block_layout : require
@@ -17,9 +17,10 @@ layout(set = 0, binding = BINDING_MATERIALS, scalar) readonly buffer MaterialBuf
     GpuMaterial materials[];
 };
 // Images, per band b: the sums of L at [(2b) * pixels + pixel], of L² at [(2b + 1) * pixels +
-// pixel]. Directional BRF, per direction k and band b with i = k * N_BANDS + b: the sums over a
-// cell's samples at [(2i) * cells + cell] and of their squares at [(2i + 1) * cells + cell],
-// then the current sample's value at [2 * n_dirs * N_BANDS * cells + i * cells + cell].
+// pixel]. Directional BRF, per direction k with M = 2 + 3 * N_BANDS moments (mirrors
+// sylva_render::brf_moments): sum q of a cell's samples at [(k * M + q) * cells + cell] (q = 0:
+// Σ B, 1: Σ B², 2 + 3b: Σ A_b, then Σ A_b², Σ A_b·B), then per-sample scratch at
+// [n_dirs * M * cells + k * cells + cell] holding g_k while a sample is traced.
 layout(set = 0, binding = BINDING_SUMS, scalar) buffer SumBuffer { float sums[]; };
 // Per pixel: the no-data samples (orthographic, pinhole) or the gap samples (fisheye;
 // COUNT_OUTSIDE for a pixel outside the image circle). Unused by the directional-BRF sensor.
@@ -120,11 +121,11 @@ bool occluded(vec3 o, vec3 d, Prism prism, bool periodic) {
     return d.z < 0.0;
 }
 
-// The path loop of PHYSICS_CHOICES.md "One sample" from o along d, drawing from `rng`. Returns
-// TRACE_HIT when the depth-0 ray hit something (L then holds the sample's radiance); else the
-// depth-0 ray's status (TRACE_ESCAPED or TRACE_LOST), with L = 0.
-uint path_loop(vec3 o, vec3 d, inout Rng rng, Prism prism, bool periodic,
-               out float L[MAX_BANDS]) {
+// The radiance leaving the depth-0 vertex x (material mi) on the side of facing normal n_f:
+// the path loop of PHYSICS_CHOICES.md "One sample" from its first vertex on, drawing from `rng`
+// (mirrors radiance_from in crates/sylva-cpu/src/path.rs).
+void radiance_from(vec3 x, vec3 n_f, uint mi, inout Rng rng, Prism prism, bool periodic,
+                   out float L[MAX_BANDS]) {
     uint n = N_BANDS;
     float beta[MAX_BANDS];
     for (uint b = 0u; b < MAX_BANDS; ++b) {
@@ -133,23 +134,6 @@ uint path_loop(vec3 o, vec3 d, inout Rng rng, Prism prism, bool periodic,
     }
     vec3 to_sun = g_pass.to_sun;
     for (uint depth = 0u; depth < g_pass.max_depth; ++depth) {
-        vec3 seg_origin;
-        uint status = trace_prism(o, d, prism, periodic, seg_origin);
-        if (status != TRACE_HIT) {
-            if (depth == 0u) {
-                return status;
-            }
-            if (status == TRACE_ESCAPED) {
-                for (uint b = 0u; b < MAX_BANDS; ++b) {
-                    if (b >= n) break;
-                    L[b] += beta[b] * g_pass.sky_radiance[b];
-                }
-            }
-            break;
-        }
-        uint mi = hit.material;
-        vec3 x = seg_origin + d * hit.t;
-        vec3 n_f = facing_normal(hit.normal, d);
         float c = dot(n_f, to_sun);
         float rho[MAX_BANDS] = materials[mi].reflectance;
         float tau[MAX_BANDS] = materials[mi].transmittance;
@@ -172,11 +156,44 @@ uint path_loop(vec3 o, vec3 d, inout Rng rng, Prism prism, bool periodic,
             L[b] += beta[b] * (sunlit ? materials[mi].emission_sunlit[b]
                                       : materials[mi].emission_shaded[b]);
         }
+        vec3 o;
+        vec3 d;
         if (!next_segment(rho, tau, n, x, n_f, depth, g_pass.min_depth, g_pass.max_depth, rng,
                           beta, o, d)) {
             break;
         }
+        vec3 seg_origin;
+        uint status = trace_prism(o, d, prism, periodic, seg_origin);
+        if (status != TRACE_HIT) {
+            if (status == TRACE_ESCAPED) {
+                for (uint b = 0u; b < MAX_BANDS; ++b) {
+                    if (b >= n) break;
+                    L[b] += beta[b] * g_pass.sky_radiance[b];
+                }
+            }
+            break;
+        }
+        mi = hit.material;
+        x = seg_origin + d * hit.t;
+        n_f = facing_normal(hit.normal, d);
     }
+}
+
+// The path loop of PHYSICS_CHOICES.md "One sample" from o along d, drawing from `rng`. Returns
+// TRACE_HIT when the depth-0 ray hit something (L then holds the sample's radiance); else the
+// depth-0 ray's status (TRACE_ESCAPED or TRACE_LOST), with L = 0.
+uint path_loop(vec3 o, vec3 d, inout Rng rng, Prism prism, bool periodic,
+               out float L[MAX_BANDS]) {
+    vec3 seg_origin;
+    uint status = trace_prism(o, d, prism, periodic, seg_origin);
+    if (status != TRACE_HIT) {
+        for (uint b = 0u; b < MAX_BANDS; ++b) {
+            L[b] = 0.0;
+        }
+        return status;
+    }
+    radiance_from(seg_origin + d * hit.t, facing_normal(hit.normal, d), hit.material, rng, prism,
+                  periodic, L);
     return TRACE_HIT;
 }
 
@@ -233,79 +250,80 @@ uint sample_pixel(GpuCamera cam, uint col, uint row, uint pixel, uint sample_ind
     return path_loop(o, d, rng, prism, periodic, L) == TRACE_HIT ? SAMPLE_OK : SAMPLE_NODATA;
 }
 
-// One forward photon of a directional-BRF sensor from o along d carrying horizontal irradiance
-// E per band: at every vertex, connects to each of the sensor's directions and adds
-// E · β · weight to the current sample's values (ISSUE 9 "Brf"; no sun NEE, emission or sky).
-void photon_loop(vec3 o, vec3 d, inout Rng rng, float E[MAX_BANDS], GpuCamera cam, Prism prism,
-                 bool periodic, uint cell, uint n_cells) {
-    uint n = N_BANDS;
-    uint scratch = 2u * cam.n_dirs * N_BANDS * n_cells;
-    float beta[MAX_BANDS];
-    for (uint b = 0u; b < MAX_BANDS; ++b) {
-        beta[b] = 1.0;
-    }
-    for (uint depth = 0u; depth < g_pass.max_depth; ++depth) {
-        vec3 seg_origin;
-        if (trace_prism(o, d, prism, periodic, seg_origin) != TRACE_HIT) {
-            break;
-        }
-        uint mi = hit.material;
-        vec3 x = seg_origin + d * hit.t;
-        vec3 n_f = facing_normal(hit.normal, d);
-        float rho[MAX_BANDS] = materials[mi].reflectance;
-        float tau[MAX_BANDS] = materials[mi].transmittance;
-        for (uint k = 0u; k < cam.n_dirs; ++k) {
-            vec3 v = directions[cam.dir0 + k].xyz;
-            float w[MAX_BANDS];
-            vec3 side;
-            if (view_connection(rho, tau, n, n_f, v, w, side) &&
-                !occluded(offset_origin(x, side), v, prism, periodic)) {
-                for (uint b = 0u; b < MAX_BANDS; ++b) {
-                    if (b >= n) break;
-                    sums[scratch + (k * N_BANDS + b) * n_cells + cell] += E[b] * beta[b] * w[b];
-                }
-            }
-        }
-        if (!next_segment(rho, tau, n, x, n_f, depth, g_pass.min_depth, g_pass.max_depth, rng,
-                          beta, o, d)) {
-            break;
-        }
-    }
-}
-
-// The launch's samples of photon cell (col, row) of a directional-BRF sensor.
+// The launch's samples of cell (col, row) of a directional-BRF sensor (ISSUE 9 "Brf"; mirrors
+// render_cell in crates/sylva-cpu/src/brf.rs): per sample, the primary ray of a random
+// direction j; g_k = (n_f·v_k) / cos θ_k of its hit for every direction that sees it (signed by
+// the side; 0 if hidden), kept in the band-0 slot of the scratch block; one radiance estimate
+// per side seen; each direction's weight w_k = K · |g_k| / Σ|g| and value w_k times its side's
+// radiance.
 void brf_cell(GpuCamera cam, uint col, uint row, Prism prism, bool periodic) {
     uint cells = launch.width;
     uint cell = row * cells + col;
     uint n_cells = cells * launch.height;
-    uint scratch = 2u * cam.n_dirs * N_BANDS * n_cells;
+    uint k_dirs = cam.n_dirs;
+    uint m = 2u + 3u * N_BANDS;
+    uint scratch = k_dirs * m * n_cells;
     OrthoGrid grid =
         OrthoGrid(launch.grid_x, launch.grid_y, launch.width, launch.height, launch.z_ref);
-    float e_sun[MAX_BANDS] = g_pass.photon_sun;
-    float e_sky[MAX_BANDS] = g_pass.photon_sky;
     for (uint s = 0u; s < launch.samples; ++s) {
         Rng rng = rng_new(g_pass.seed_key, launch.stream, cell, launch.sample0 + s);
-        // The sun photon, then the sky photon, from the same stream.
+        uint j = min(uint(rng_next_f32(rng) * float(k_dirs)), k_dirs - 1u);
         float u = rng_next_f32(rng);
         float v = rng_next_f32(rng);
-        vec3 o = photon_start(grid, col, row, u, v, prism);
-        photon_loop(o, -g_pass.to_sun, rng, e_sun, cam, prism, periodic, cell, n_cells);
-        u = rng_next_f32(rng);
-        v = rng_next_f32(rng);
-        o = photon_start(grid, col, row, u, v, prism);
-        float u1 = rng_next_f32(rng);
-        float u2 = rng_next_f32(rng);
-        vec3 d = sample_cosine(vec3(0.0, 0.0, -1.0), u1, u2);
-        photon_loop(o, d, rng, e_sky, cam, prism, periodic, cell, n_cells);
-        // The sample's value per direction and band, in radiance units (BRF = π · mean).
-        for (uint k = 0u; k < cam.n_dirs; ++k) {
+        vec3 v_j = directions[cam.dir0 + j].xyz;
+        vec3 p = cell_point(grid, col, row, u, v);
+        float front[MAX_BANDS];
+        float back[MAX_BANDS];
+        for (uint b = 0u; b < MAX_BANDS; ++b) {
+            front[b] = 0.0;
+            back[b] = 0.0;
+        }
+        float total = 0.0;
+        bool seen = false;
+        vec3 o;
+        if (ortho_start(p, v_j, prism, periodic, o)) {
+            vec3 seg_origin;
+            if (trace_prism(o, -v_j, prism, periodic, seg_origin) == TRACE_HIT) {
+                seen = true;
+                uint mi = hit.material;
+                vec3 x = seg_origin + (-v_j) * hit.t;
+                vec3 n_f = facing_normal(hit.normal, -v_j);
+                bool thin = materials[mi].thin != 0u;
+                bool any_back = false;
+                for (uint k = 0u; k < k_dirs; ++k) {
+                    vec3 vk = directions[cam.dir0 + k].xyz;
+                    float c = dot(n_f, vk);
+                    bool visible = k == j;
+                    if (!visible && (c > 0.0 || (c < 0.0 && thin))) {
+                        vec3 side = c > 0.0 ? n_f : -n_f;
+                        visible = !occluded(offset_origin(x, side), vk, prism, periodic);
+                    }
+                    float g = visible ? c / vk.z : 0.0;
+                    sums[scratch + k * n_cells + cell] = g;
+                    total += abs(g);
+                    any_back = any_back || g < 0.0;
+                }
+                radiance_from(x, n_f, mi, rng, prism, periodic, front);
+                if (any_back) {
+                    radiance_from(x, -n_f, mi, rng, prism, periodic, back);
+                }
+            }
+        }
+        // The sample's weight and values per direction (A = w · L, a radiance: BRF = π · mean).
+        for (uint k = 0u; k < k_dirs; ++k) {
+            float g = seen ? sums[scratch + k * n_cells + cell] : 0.0;
+            float w = total > 0.0 && g != 0.0 ? float(k_dirs) * abs(g) / total : 0.0;
+            float wb = w - 1.0;
+            uint base = k * m;
+            sums[base * n_cells + cell] += wb;
+            sums[(base + 1u) * n_cells + cell] += wb * wb;
             for (uint b = 0u; b < MAX_BANDS; ++b) {
                 if (b >= N_BANDS) break;
-                uint i = k * N_BANDS + b;
-                float value = sums[scratch + i * n_cells + cell] / PI_F32;
-                sums[scratch + i * n_cells + cell] = 0.0;
-                sums[(2u * i) * n_cells + cell] += value;
-                sums[(2u * i + 1u) * n_cells + cell] += value * value;
+                float a = (g > 0.0 ? front[b] : back[b]) * w;
+                uint q = base + 2u + 3u * b;
+                sums[q * n_cells + cell] += a;
+                sums[(q + 1u) * n_cells + cell] += a * a;
+                sums[(q + 2u) * n_cells + cell] += a * wb;
             }
         }
     }

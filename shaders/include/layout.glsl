@@ -7,7 +7,7 @@
 // Mirrors sylva_optics::MAX_BANDS.
 #define MAX_BANDS 8
 
-// Mirrors sylva_optics::gpu::GpuPass (192 bytes).
+// Mirrors sylva_optics::gpu::GpuPass (128 bytes).
 struct GpuPass {
     float sun_irradiance[MAX_BANDS]; // 0
     float sky_radiance[MAX_BANDS];   // 32
@@ -22,8 +22,6 @@ struct GpuPass {
     uint max_depth;                  // 116
     uint n_materials;                // 120
     uint _pad;                       // 124
-    float photon_sun[MAX_BANDS];     // 128
-    float photon_sky[MAX_BANDS];     // 160
 };
 
 // Mirrors sylva_optics::gpu::GpuLaunch (64 bytes, the push constants).

@@ -201,7 +201,7 @@ bool roulette(inout float beta[MAX_BANDS], uint n, float u) {
 }
 
 // Mirrors sylva_optics::estimator::next_segment: the step from a path vertex to the next
-// segment (backward paths and forward photons alike). Draws lobe, u1, u2, roulette in that
+// segment of a backward path. Draws lobe, u1, u2, roulette in that
 // order; false when the path ends (then o and d are left as they were).
 bool next_segment(float rho[MAX_BANDS], float tau[MAX_BANDS], uint n, vec3 x, vec3 n_f,
                   uint depth, uint min_depth, uint max_depth, inout Rng rng,
@@ -476,30 +476,6 @@ bool camera_start(vec3 position, vec3 d, Prism prism, bool periodic, out vec3 st
     q.z = clamp(q.z, prism.z.x, prism.z.y);
     start = q;
     return true;
-}
-
-// Mirrors sylva_optics::sensor::photon_start.
-vec3 photon_start(OrthoGrid cells, uint col, uint row, float u, float v, Prism prism) {
-    vec3 p = cell_point(cells, col, row, u, v);
-    return vec3(p.x, p.y, prism.z.y);
-}
-
-// Mirrors sylva_optics::sensor::view_connection (false stands for None; `side` is the
-// returned normal).
-bool view_connection(float rho[MAX_BANDS], float tau[MAX_BANDS], uint n, vec3 n_f,
-                     vec3 to_view, out float weight[MAX_BANDS], out vec3 side) {
-    float c = dot(n_f, to_view);
-    float cos_v = to_view.z;
-    bool any_ = false;
-    for (uint b = 0u; b < MAX_BANDS; ++b) {
-        weight[b] = 0.0;
-        if (b >= n) continue;
-        float k = c > 0.0 ? rho[b] : tau[b];
-        weight[b] = k * abs(c) / cos_v;
-        any_ = any_ || weight[b] > 0.0;
-    }
-    side = c > 0.0 ? n_f : -n_f;
-    return any_ && c != 0.0;
 }
 
 #endif

@@ -135,12 +135,4 @@ void main() {
         put_v(77u, cok ? cs : vec3(0.0));
         put_u(80u, cok ? 1u : 0u);
     }
-    put_v(81u, photon_start(grid, pixel % 20u, (pixel / 20u) % 10u, u3, u4, prism));
-    float wt[MAX_BANDS];
-    vec3 side;
-    bool vok = view_connection(rho, tau, 2u, n, to_sensor, wt, side);
-    put_f(84u, wt[0]);
-    put_f(85u, wt[1]);
-    put_v(86u, vok ? side : vec3(0.0));
-    put_u(89u, vok ? 1u : 0u);
 }

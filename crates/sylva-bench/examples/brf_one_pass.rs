@@ -4,12 +4,13 @@
 //! standard error is at most the orthographic one in red and NIR at every direction. Prints
 //! both render times, the errors, the agreement and the speed-up.
 //!
-//! Run (release; the thermal band is left out of both, the brf sensor carries none):
-//! `cargo run --release -p sylva-bench --example brf_one_pass -- [scenes/forest385.yaml]
-//!  [cells] [threads]`
+//! Run (release; the thermal band is left out of both, so that the comparison is the paper's
+//! red and NIR): `cargo run --release -p sylva-bench --example brf_one_pass --
+//! [scenes/forest385.yaml] [cells] [threads | vulkan]` (`vulkan`: the first ray-tracing GPU
+//! instead of the CPU).
 //!
-//! The brf spp comes from a pilot render at 2 spp: the standard error falls as 1/sqrt(spp), so
-//! spp = ceil(2 · max over directions and bands of (σ_brf / σ_ortho)² · 1.1); the final render
+//! The brf spp comes from a pilot render at 8 spp: the standard error falls as 1/sqrt(spp), so
+//! spp = ceil(8 · max over directions and bands of (σ_brf / σ_ortho)² · 1.1); the final render
 //! is checked and, should a direction still miss, re-run with the spp scaled up again. The
 //! pilot's time is reported separately (and included in the second speed-up).
 
@@ -19,6 +20,7 @@ use std::path::Path;
 use std::time::Instant;
 use sylva_cpu::CpuRenderer;
 use sylva_render::{BandKind, NoProgress, Render, RenderSpec, Renderer, Sensor, SensorKind};
+use sylva_vk::{DeviceSelector, VulkanRenderer};
 
 fn trace_seconds(r: &Render) -> f64 {
     r.timings
@@ -68,7 +70,7 @@ fn main() -> Result<(), Box<dyn Error>> {
     let args: Vec<String> = std::env::args().collect();
     let path = args.get(1).map_or("scenes/forest385.yaml", String::as_str);
     let cells: u32 = args.get(2).map_or(Ok(100), |s| s.parse())?;
-    let threads: Option<usize> = args.get(3).map(|s| s.parse()).transpose()?;
+    let backend = args.get(3).map_or("cpu", String::as_str);
     let t0 = Instant::now();
     let exp = sylva_exp::load(Path::new(path))?;
     let scene = exp.build_scene()?;
@@ -89,7 +91,12 @@ fn main() -> Result<(), Box<dyn Error>> {
     spec.sensors = vec![pp.clone()];
     let band_names: Vec<String> = spec.bands.iter().map(|b| b.name.clone()).collect();
 
-    let mut renderer = CpuRenderer::new(threads);
+    let mut renderer: Box<dyn Renderer> = if backend == "vulkan" {
+        Box::new(VulkanRenderer::new(DeviceSelector::Auto)?)
+    } else {
+        let threads: Option<usize> = args.get(3).map(|s| s.parse()).transpose()?;
+        Box::new(CpuRenderer::new(threads))
+    };
     println!("device: {}", renderer.device());
     let ortho = renderer.render(&scene, &spec, &NoProgress)?;
     let ortho_s = trace_seconds(&ortho);
@@ -101,7 +108,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         ortho.rays as f64 * 1e-6
     );
 
-    let pilot_spp = 2;
+    let pilot_spp = 8;
     let pilot = renderer.render(&scene, &brf_spec(&spec, &pp, cells, pilot_spp), &NoProgress)?;
     let pilot_s = trace_seconds(&pilot);
     let mut spp = (pilot_spp as f64 * worst_ratio2(&brfs(&pilot), &ob) * 1.1).ceil() as u32;
@@ -157,6 +164,14 @@ fn main() -> Result<(), Box<dyn Error>> {
         "speed-up (trace time, equal or smaller error everywhere): {:.2}× ({ortho_s:.2} s / {brf_s:.2} s); with the pilot: {:.2}×",
         ortho_s / brf_s,
         ortho_s / (brf_s + pilot_s)
+    );
+    // The error falls as 1/sqrt(spp) and the time grows as spp: at exactly the orthographic
+    // error in the worst direction the brf sensor would take brf_s · (σ_brf / σ_ortho)².
+    let w = worst_ratio2(&bb, &ob);
+    println!(
+        "at exactly equal worst error (σ² ∝ 1/spp): {:.2} s, speed-up {:.2}× (worst (σ_brf/σ_ortho)² = {w:.3} at {spp} spp)",
+        brf_s * w,
+        ortho_s / (brf_s * w)
     );
     Ok(())
 }

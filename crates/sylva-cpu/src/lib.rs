@@ -22,9 +22,10 @@
 //! optics functions take under 10 %.
 //!
 //! Sensors (issue 9): orthographic, pinhole and fisheye images share one backward path loop
-//! (`path.rs`; docs/PHYSICS_CHOICES.md, "Cameras"); the directional-BRF sensor traces forward
-//! sun and sky photons from the cells of the tile's top and connects every vertex to each view
-//! direction (`brf.rs`, "Directional BRF"), parallel over chunks of cells. Any sensor with a
+//! (`path.rs`; docs/PHYSICS_CHOICES.md, "Cameras"); the directional-BRF sensor starts each
+//! sample from a cell of the tile's top along one direction, tests its hit against every other
+//! direction and shares one radiance estimate (`path::radiance_from`) among those that see it
+//! (`brf.rs`, "Directional BRF"), parallel over chunks of cells. Any sensor with a
 //! `stderr_target` samples in rounds through `sylva_render::rounds::next_round`, adding to the
 //! same per-pixel (per-cell) sums, so k rounds equal one render of their total spp bit for bit.
 //!

@@ -171,40 +171,51 @@ fn fisheye_sample(
 fn path(
     world: &World,
     pass: &Pass,
-    mut o: glam::Vec3,
-    mut d: glam::Vec3,
+    o: glam::Vec3,
+    d: glam::Vec3,
     rng: &mut Rng,
     rays: &mut u64,
 ) -> PathEnd {
+    *rays += 1;
+    match world.trace(o, d) {
+        Traced::Hit {
+            x,
+            n_geom,
+            material,
+        } => PathEnd::Done(radiance_from(
+            world,
+            pass,
+            x,
+            facing_normal(n_geom, d),
+            material,
+            rng,
+            rays,
+        )),
+        Traced::Escaped => PathEnd::Escaped,
+        Traced::Lost => PathEnd::Lost,
+    }
+}
+
+/// The radiance leaving the depth-0 vertex `x` (material `material`) on the side of facing
+/// normal `n_f`: the path loop of "One sample" from its first vertex on (sun term, emission,
+/// continuation; sky on escape), drawing from `rng`. Lambertian surfaces make it the same for
+/// every direction on that side, which the directional-BRF sensor relies on.
+#[inline]
+pub(crate) fn radiance_from(
+    world: &World,
+    pass: &Pass,
+    mut x: glam::Vec3,
+    mut n_f: glam::Vec3,
+    mut material: u32,
+    rng: &mut Rng,
+    rays: &mut u64,
+) -> Bands<f32> {
     let n = pass.n_bands;
     let mut beta = [1.0f32; MAX_BANDS];
     let mut l = [0.0f32; MAX_BANDS];
-    for depth in 0..pass.max_depth {
-        *rays += 1;
-        let (x, n_geom, material) = match world.trace(o, d) {
-            Traced::Hit {
-                x,
-                n_geom,
-                material,
-            } => (x, n_geom, material),
-            Traced::Escaped => {
-                if depth == 0 {
-                    return PathEnd::Escaped;
-                }
-                for b in 0..n {
-                    l[b] += beta[b] * pass.sky_radiance[b];
-                }
-                break;
-            }
-            Traced::Lost => {
-                if depth == 0 {
-                    return PathEnd::Lost;
-                }
-                break;
-            }
-        };
+    let mut depth = 0;
+    loop {
         let m = &pass.materials[material as usize];
-        let n_f = facing_normal(n_geom, d);
         let c = n_f.dot(pass.to_sun);
         let mut sunlit = false;
         if c > 0.0 || m.thin {
@@ -226,7 +237,7 @@ fn path(
         for b in 0..n {
             l[b] += beta[b] * emission[b];
         }
-        let Some((o_next, d_next)) = next_segment(
+        let Some((o, d)) = next_segment(
             &m.optics,
             n,
             x,
@@ -239,7 +250,24 @@ fn path(
         ) else {
             break;
         };
-        (o, d) = (o_next, d_next);
+        depth += 1;
+        *rays += 1;
+        match world.trace(o, d) {
+            Traced::Hit {
+                x: x_next,
+                n_geom,
+                material: m_next,
+            } => {
+                (x, n_f, material) = (x_next, facing_normal(n_geom, d), m_next);
+            }
+            Traced::Escaped => {
+                for b in 0..n {
+                    l[b] += beta[b] * pass.sky_radiance[b];
+                }
+                break;
+            }
+            Traced::Lost => break,
+        }
     }
-    PathEnd::Done(l)
+    l
 }

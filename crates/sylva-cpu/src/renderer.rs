@@ -7,6 +7,7 @@ use crate::trace::World;
 use crate::Error;
 use rayon::prelude::*;
 use std::time::Instant;
+use sylva_render::brf_moments::{direction_bands, moments};
 use sylva_render::rounds::next_round;
 use sylva_render::{
     BandImage, Pass, PassCamera, PassView, Progress, Render, RenderSpec, Renderer, Timing,
@@ -138,7 +139,7 @@ impl Renderer for CpuRenderer {
             let pv = &pass.views[i];
             let sensor = &spec.sensors[pv.sensor];
             if pv.camera == PassCamera::Brf {
-                // The directions of one brf sensor are consecutive and share their photons.
+                // The directions of one brf sensor are consecutive and share their samples.
                 let j = i + pass.views[i..]
                     .iter()
                     .take_while(|v| v.sensor == pv.sensor && v.camera == PassCamera::Brf)
@@ -326,9 +327,9 @@ fn assemble(
 /// Cells per unit of parallel work of a brf sensor.
 const BRF_CHUNK: usize = 16;
 
-/// Renders the directions `group` of one brf sensor from one set of photons, in rounds while
+/// Renders the directions `group` of one brf sensor from one set of shared samples, in rounds while
 /// `next_round` asks for more samples for any direction; returns each direction's band images
-/// (1 × 1: the tile's mean and its standard error; NaN in thermal bands) with the spp used,
+/// (1 × 1: the tile's mean radiance and its standard error) with the spp used,
 /// and the rays traced.
 fn render_brf(
     pool: &rayon::ThreadPool,
@@ -342,8 +343,8 @@ fn render_brf(
     let cells = (grid.width * grid.height) as usize;
     let n = pass.n_bands;
     let k = group.len();
-    let stride = 2 * k * n;
-    // Per cell, per direction, per band: sum and sum of squares (see `brf::slot`).
+    let stride = k * moments(n);
+    // Per cell, per direction: the moments of `sylva_render::brf_moments` (see `brf::slot`).
     let mut sums = vec![0.0f64; cells * stride];
     let mut done = 0u32;
     let mut total = group[0].spp;
@@ -385,24 +386,9 @@ fn render_brf(
         done = total;
         let images: Vec<Vec<BandImage>> = (0..k)
             .map(|kk| {
-                (0..n)
-                    .map(|b| {
-                        if pass.thermal[b] {
-                            return BandImage {
-                                mean: vec![f32::NAN],
-                                stderr: vec![f32::NAN],
-                            };
-                        }
-                        let i = brf::slot(kk, b, n);
-                        let s: Vec<f64> = (0..cells).map(|c| sums[c * stride + i]).collect();
-                        let s2: Vec<f64> = (0..cells).map(|c| sums[c * stride + i + 1]).collect();
-                        let (m, se) = BandImage::from_sums(&s, &s2, done, &[]).image_mean();
-                        BandImage {
-                            mean: vec![m as f32],
-                            stderr: vec![se as f32],
-                        }
-                    })
-                    .collect()
+                direction_bands(n, cells, done, |c, q| {
+                    sums[c * stride + brf::slot(kk, q, n)]
+                })
             })
             .collect();
         let next = group

@@ -467,31 +467,64 @@ fn brf_sensor_matches_orthographic_image_means() {
     }
 }
 
-/// Thermal bands of a brf sensor are NaN; reflective ones are not.
+/// A brf sensor's thermal band is the tile-mean band radiance, as orthographic images give
+/// it: over a leaf ball with distinct sunlit and shaded leaf and soil temperatures, at nadir
+/// and 50° on either side of the principal plane, within 3 combined standard errors (the
+/// brightness temperature is a monotone function of it). The sunlit–shaded contrast (320 K
+/// against 295 K soil) makes the shared sun test at each hit matter.
 #[test]
-fn brf_sensor_leaves_thermal_bands_nan() {
+fn brf_sensor_thermal_band_matches_orthographic_means() {
     let mut s = scene([0.0, 4.0], [0.0, 4.0], Boundary::Periodic);
     let soil = s.add_material(material(
         "soil",
-        &[("nir", 0.3, 0.0), ("tir", 0.05, 0.0)],
-        Some((310.0, 300.0)),
+        &[("red", 0.1, 0.0), ("tir", 0.05, 0.0)],
+        Some((320.0, 295.0)),
+    ));
+    let leaf = s.add_material(material(
+        "leaf",
+        &[("red", 0.06, 0.03), ("tir", 0.02, 0.0)],
+        Some((306.0, 300.0)),
     ));
     s.add_flat_ground(0.0, soil);
-    let bands = vec![reflective("nir", 0.9), thermal("tir", [8.0, 14.0], 260.0)];
-    let sp = sensor_spec(
+    let mut rng = Rng::new(5, 0, 0, 0);
+    let mesh = leaf_ball(&mut rng, 600, 1.0, 0.1, leaf);
+    let id = s.add_mesh(mesh);
+    s.instances.push(sylva_scene::Instance {
+        mesh: id,
+        transform: glam::Affine3A::from_translation(Vec3::new(2.0, 2.0, 1.6)),
+    });
+    let bands = vec![reflective("red", 0.85), thermal("tir", [8.0, 14.0], 260.0)];
+    let sun = (30.0, 0.0);
+    let dirs = [(0.0, 0.0), (50.0, 0.0), (50.0, 180.0)];
+    let ortho = spec(bands.clone(), sun, &dirs, 0.25, None, 16, 41);
+    let brf_spec = sensor_spec(
         bands,
-        (30.0, 0.0),
-        SensorKind::Brf { cells: 4 },
-        &[(20.0, 0.0)],
-        4,
+        sun,
+        SensorKind::Brf { cells: 32 },
+        &dirs,
+        8,
         None,
-        1,
+        42,
     );
-    let r = render(&s, &sp, Some(1));
-    let (m, se) = brf(&r, 0, 0);
-    // A flat Lambertian plane: every photon deposits exactly ρ (sun: ρ cos θv / cos θv).
-    assert!((m - 0.3).abs() < 1e-5 && se < 1e-5, "{m} ± {se}");
-    assert!(r.views[0].bands[1].mean[0].is_nan() && r.views[0].bands[1].stderr[0].is_nan());
+    let a = render(&s, &ortho, Some(2));
+    let b = render(&s, &brf_spec, Some(2));
+    for (k, dir) in dirs.iter().enumerate() {
+        let (ma, sa) = a.views[k].bands[1].image_mean();
+        let (mb, sb) = b.views[k].bands[1].image_mean();
+        assert!(mb.is_finite() && sb > 0.0, "direction {k}: {mb} ± {sb}");
+        assert_close(
+            &format!("direction {dir:?} tir radiance: brf sensor vs ortho"),
+            mb,
+            (sa * sa + sb * sb).sqrt(),
+            ma,
+            3.0,
+            0.0,
+        );
+    }
+    // The contrast is visible: the sunlit-side view is warmer than the shaded-side view.
+    let hot = b.views[1].bands[1].image_mean().0;
+    let cold = b.views[2].bands[1].image_mean().0;
+    assert!(hot > cold, "hot spot side {hot} vs shaded side {cold}");
 }
 
 fn nadir_target(scene_spec: &mut RenderSpec, target: StderrTarget) {

@@ -136,6 +136,24 @@ struct BandProducts {
     brf: Option<Vec<f32>>,
 }
 
+/// A band's summary value from an image-mean radiance `m` and its standard error `e`: BRF
+/// (π · m) without a Planck table, else the brightness temperature of `m` with its delta-method
+/// error (NaN where `m` ≤ 0).
+fn mean_value(table: Option<&PlanckTable>, m: f64, e: f64) -> (Quantity, f64, f64) {
+    let pi = std::f64::consts::PI;
+    match table {
+        None => (Quantity::Brf, pi * m, pi * e),
+        Some(t) => {
+            let se = if m > 0.0 {
+                t.temperature_stderr(m, e)
+            } else {
+                f64::NAN
+            };
+            (Quantity::Bt, t.temperature(m), se)
+        }
+    }
+}
+
 fn band_products(
     name: &str,
     img: &sylva_render::BandImage,
@@ -493,25 +511,24 @@ pub fn write_outputs(
         let views: &[ViewImage] = &render.views[vi..vi + sensor.views.len()];
         vi += sensor.views.len();
         if matches!(sensor.kind, SensorKind::Brf { .. }) {
-            // No images: one summary row and one `SENSOR.brf.csv` row per direction and
-            // reflective band.
-            let mut csv = String::from("label,zenith,azimuth,signed_zenith,band,brf,stderr\n");
+            // No images: one summary row and one `SENSOR.brf.csv` row per direction and band
+            // (BRF in reflective bands, brightness temperature in thermal ones).
+            let mut csv =
+                String::from("label,zenith,azimuth,signed_zenith,band,quantity,value,stderr\n");
             let mut views_json = Vec::new();
             for v in views {
                 for (b, img) in v.bands.iter().enumerate() {
-                    if tables[b].is_some() {
-                        continue;
-                    }
                     let (m, e) = img.image_mean();
-                    let (brf, se) = (std::f64::consts::PI * m, std::f64::consts::PI * e);
+                    let (quantity, value, se) = mean_value(tables[b].as_ref(), m, e);
                     csv.push_str(&format!(
-                        "{},{},{},{},{},{},{}\n",
+                        "{},{},{},{},{},{},{},{}\n",
                         v.view.label,
                         csv_number(v.view.zenith_deg),
                         csv_number(v.view.azimuth_deg),
                         v.view.signed_zenith_deg.map(csv_number).unwrap_or_default(),
                         names[b],
-                        csv_number(brf),
+                        quantity.as_str(),
+                        csv_number(value),
                         csv_number(se)
                     ));
                     summary.push(SummaryRow {
@@ -521,8 +538,8 @@ pub fn write_outputs(
                         view_zenith: v.view.zenith_deg,
                         view_azimuth: v.view.azimuth_deg,
                         band: names[b].to_string(),
-                        quantity: Quantity::Brf,
-                        value: brf,
+                        quantity,
+                        value,
                         stderr: se,
                     });
                 }
@@ -680,26 +697,12 @@ pub fn write_outputs(
                     value,
                     stderr,
                 };
-                match &tables[b] {
-                    None => summary.push(row(
-                        Quantity::Brf,
-                        std::f64::consts::PI * m,
-                        std::f64::consts::PI * e,
-                    )),
-                    Some(t) => {
-                        let bt = t.temperature(m);
-                        let se = if m > 0.0 {
-                            t.temperature_stderr(m, e)
-                        } else {
-                            f64::NAN
-                        };
-                        summary.push(row(Quantity::Bt, bt, se));
-                        if exp.band_centre[b] {
-                            let tc = band_centre_temperature(t.range_um(), m);
-                            let lc = 0.5 * (t.range_um()[0] + t.range_um()[1]);
-                            summary.push(row(Quantity::BtBandCentre, tc, e / planck_dt(lc, tc)));
-                        }
-                    }
+                let (quantity, value, se) = mean_value(tables[b].as_ref(), m, e);
+                summary.push(row(quantity, value, se));
+                if let (Some(t), true) = (&tables[b], exp.band_centre[b]) {
+                    let tc = band_centre_temperature(t.range_um(), m);
+                    let lc = 0.5 * (t.range_um()[0] + t.range_um()[1]);
+                    summary.push(row(Quantity::BtBandCentre, tc, e / planck_dt(lc, tc)));
                 }
             }
             nodata_total += v.nodata;

@@ -978,11 +978,11 @@ pub struct SensorDef {
     pub footprint: Option<[[f64; 2]; 2]>,
     /// Height of the reference plane (m). Default: the ground's mean height (0).
     pub z_ref: Option<f64>,
-    /// Samples per pixel (≥ 1); with `stderr_target`, see there. A `brf` sensor: sun photons
-    /// (and as many sky photons) per start cell. The CLI's `--spp` overrides it for every sensor.
+    /// Samples per pixel (≥ 1); with `stderr_target`, see there. A `brf` sensor: samples per
+    /// start cell. The CLI's `--spp` overrides it for every sensor.
     pub spp: Option<u32>,
-    /// `brf` sensors only, instead of `spp`: about this many sun photons in all (and as many sky
-    /// photons), i.e. spp = ⌈paths / cells²⌉.
+    /// `brf` sensors only, instead of `spp`: about this many samples in all, i.e.
+    /// spp = ⌈paths / cells²⌉.
     pub paths: Option<u64>,
     /// Keep sampling in rounds until the image-mean (or every pixel's) standard error is below a
     /// target: `{brf: 0.002, bt: 0.1, per_pixel: false, max_spp: 1024}`, or a number (the BRF
@@ -1061,7 +1061,7 @@ fn default_fisheye_fov() -> f64 {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct BrfDef {
-    /// Photon start cells per tile side (≥ 1); each cell gets `spp` sun and `spp` sky photons.
+    /// Start cells per tile side (≥ 1); each cell gets `spp` samples.
     /// Default 128.
     pub cells: Option<u32>,
     /// `[[zenith, azimuth], ...]`: view directions (toward the sensor), 0 ≤ zenith < 90 (also

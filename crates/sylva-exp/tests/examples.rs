@@ -300,7 +300,7 @@ fn forest385_brf_is_the_31_view_principal_plane_in_one_sensor() {
     let exp = sylva_exp::load(&root().join("scenes/forest385-brf.yaml")).expect("loads");
     assert_eq!(exp.sensors.len(), 1);
     let s = &exp.sensors[0];
-    assert_eq!(s.kind, sylva_render::SensorKind::Brf { cells: 128 });
+    assert_eq!(s.kind, sylva_render::SensorKind::Brf { cells: 320 });
     assert_eq!(s.views.len(), 31);
     // The same directions as forest385.yaml's orthographic sweep.
     let ortho = sylva_exp::load(&root().join("scenes/forest385.yaml")).expect("loads");
@@ -311,4 +311,8 @@ fn forest385_brf_is_the_31_view_principal_plane_in_one_sensor() {
         .expect("sweep");
     assert_eq!(s.views, pp.views);
     assert_eq!(s.stderr_target.map(|t| t.max_spp), Some(64));
+    // The same scene and bands, thermal included (the brf sensor estimates BT too).
+    assert_eq!(exp.bands, ortho.bands);
+    assert_eq!(exp.materials, ortho.materials);
+    assert_eq!(exp.objects.len(), ortho.objects.len());
 }

@@ -50,7 +50,7 @@ fn gap_of(a: f32) -> f32 {
 
 /// Known images: a perspective view whose column 0 is sky (NaN) and whose pixel i has BRF
 /// 0.1 + 0.01 i; a fisheye whose radiance and gap follow [`gap_of`] inside the circle; brf
-/// directions with BRF 0.2 + 0.01 k (thermal NaN). Views report the spp the target would stop
+/// directions with BRF 0.2 + 0.01 k and the band radiance of 300 + k K. Views report the spp the target would stop
 /// at (16 for the camera).
 struct Synthetic;
 
@@ -70,7 +70,7 @@ impl Renderer for Synthetic {
         let pass = Pass::new(scene, spec)?;
         let mut views = Vec::new();
         for pv in &pass.views {
-            // A brf direction is one value (its grid holds the photon start cells).
+            // A brf direction is one value (its grid holds the start cells).
             let (w, h) = match pv.camera {
                 PassCamera::Brf => (1, 1),
                 _ => (pv.grid.width, pv.grid.height),
@@ -127,8 +127,10 @@ impl Renderer for Synthetic {
                         .map(|b| {
                             if thermal(b) {
                                 BandImage {
-                                    mean: vec![f32::NAN],
-                                    stderr: vec![f32::NAN],
+                                    mean: vec![
+                                        band_radiance([8.0, 14.0], 300.0 + pv.view as f64) as f32
+                                    ],
+                                    stderr: vec![0.02],
                                 }
                             } else {
                                 BandImage {
@@ -258,8 +260,8 @@ fn summary_rows_exclude_sky_pixels_and_cover_brf_directions() {
     let out = dir.path().join("out");
     run_into(&exp, &out);
     let rows = csv_rows(&out.join("summary.csv"));
-    // cam: red brf, tir bt; fish: red brf, tir bt; dirs: 3 directions × red only.
-    assert_eq!(rows.len(), 1 + 2 + 2 + 3, "{rows:?}");
+    // cam: red brf, tir bt; fish: red brf, tir bt; dirs: 3 directions × (red brf, tir bt).
+    assert_eq!(rows.len(), 1 + 2 + 2 + 6, "{rows:?}");
     // The camera's red mean over the 20 pixels of columns 1..6 (column 0 is sky).
     let valid: Vec<usize> = (0..24).filter(|i| i % 6 != 0).collect();
     let mean = valid
@@ -273,7 +275,10 @@ fn summary_rows_exclude_sky_pixels_and_cover_brf_directions() {
     let se = std::f64::consts::PI * 0.003 * (valid.len() as f64).sqrt() / valid.len() as f64;
     assert!((num(&rows[1][6]) - se).abs() < 1e-7);
     // The brf directions: signed zeniths −30, 0, 30 at azimuths 300 (anti-solar), 120, 120.
-    let dirs: Vec<&Vec<String>> = rows.iter().filter(|r| r[0] == "dirs").collect();
+    let dirs: Vec<&Vec<String>> = rows
+        .iter()
+        .filter(|r| r[0] == "dirs" && r[3] == "red")
+        .collect();
     let angles: Vec<(&str, &str, &str)> = dirs
         .iter()
         .map(|r| (r[1].as_str(), r[2].as_str(), r[4].as_str()))
@@ -290,10 +295,21 @@ fn summary_rows_exclude_sky_pixels_and_cover_brf_directions() {
         assert!((num(&r[5]) - (0.2 + 0.01 * k as f64)).abs() < 1e-6, "{r:?}");
         assert!((num(&r[6]) - std::f64::consts::PI * 0.0005).abs() < 1e-8);
     }
+    // Their thermal band: the brightness temperature of the mean radiance, 300 + k K.
+    let tir: Vec<&Vec<String>> = rows
+        .iter()
+        .filter(|r| r[0] == "dirs" && r[3] == "tir")
+        .collect();
+    assert_eq!(tir.len(), 3);
+    for (k, r) in tir.iter().enumerate() {
+        assert_eq!(r[4], "bt");
+        assert!((num(&r[5]) - (300.0 + k as f64)).abs() < 0.01, "{r:?}");
+        assert!(num(&r[6]) > 0.0 && num(&r[6]) < 1.0, "{r:?}");
+    }
 }
 
 #[test]
-fn brf_csv_has_a_row_per_direction_and_reflective_band() {
+fn brf_csv_has_a_row_per_direction_and_band() {
     let dir = tempfile::tempdir().expect("temp dir");
     let exp = experiment(dir.path());
     let out = dir.path().join("out");
@@ -307,16 +323,19 @@ fn brf_csv_has_a_row_per_direction_and_reflective_band() {
             "azimuth",
             "signed_zenith",
             "band",
-            "brf",
+            "quantity",
+            "value",
             "stderr"
         ]
     );
-    assert_eq!(rows.len(), 4, "the thermal band has no BRF rows: {rows:?}");
-    assert_eq!(rows[1][..5], ["vz-30", "30", "300", "-30", "red"]);
-    assert_eq!(rows[2][..5], ["vz+00", "0", "120", "0", "red"]);
-    assert_eq!(rows[3][..5], ["vz+30", "30", "120", "30", "red"]);
-    assert!((num(&rows[3][5]) - 0.22).abs() < 1e-6);
-    assert!((num(&rows[3][6]) - std::f64::consts::PI * 0.0005).abs() < 1e-8);
+    assert_eq!(rows.len(), 7, "a row per direction and band: {rows:?}");
+    assert_eq!(rows[1][..6], ["vz-30", "30", "300", "-30", "red", "brf"]);
+    assert_eq!(rows[2][..6], ["vz-30", "30", "300", "-30", "tir", "bt"]);
+    assert_eq!(rows[3][..6], ["vz+00", "0", "120", "0", "red", "brf"]);
+    assert_eq!(rows[5][..6], ["vz+30", "30", "120", "30", "red", "brf"]);
+    assert!((num(&rows[5][6]) - 0.22).abs() < 1e-6);
+    assert!((num(&rows[5][7]) - std::f64::consts::PI * 0.0005).abs() < 1e-8);
+    assert!((num(&rows[6][6]) - 302.0).abs() < 0.01, "{:?}", rows[6]);
     assert!(!out.join("dirs.exr").exists() && !out.join("dirs_vz+30.exr").exists());
 }
 
@@ -424,7 +443,7 @@ fn run_json_records_spp_targets_and_achieved_errors() {
     assert_eq!(fish["spp_used"], 8);
     assert!(fish.get("target").is_none() && fish.get("achieved_error").is_none());
 
-    // The brf directions: per pixel (one value each), the thermal band without a valid pixel.
+    // The brf directions: per pixel (one value each), in both bands.
     let dirs = sensors[2]["views"].as_array().expect("views");
     assert_eq!(dirs.len(), 3);
     for (k, v) in dirs.iter().enumerate() {
@@ -435,7 +454,8 @@ fn run_json_records_spp_targets_and_achieved_errors() {
         let expect = rounds::achieved_error(&pass, &render.views[2 + k].bands, true);
         let red = v["achieved_error"]["red"].as_f64().expect("number");
         assert!((red / expect[0] - 1.0).abs() < 1e-12);
-        assert!(v["achieved_error"]["tir"].is_null() && expect[1].is_nan());
+        let tir = v["achieved_error"]["tir"].as_f64().expect("number");
+        assert!((tir / expect[1] - 1.0).abs() < 1e-12);
         // π · 0.0005 = 0.00157 > 0.001: not met (the render stopped at its cap).
         assert_eq!(v["target_met"], false);
     }
@@ -584,7 +604,8 @@ output: out
     let brf = csv_rows(&out.join("dirs.brf.csv"));
     assert_eq!(brf.len(), 3);
     for r in &brf[1..] {
-        let (v, se) = (num(&r[5]), num(&r[6]));
+        assert_eq!(r[5], "brf");
+        let (v, se) = (num(&r[6]), num(&r[7]));
         assert!(v > 0.0 && v < 0.3 && se > 0.0 && se < 0.1, "{r:?}");
     }
 }

@@ -334,7 +334,7 @@ fn brf_directions_principal_plane_and_hemisphere() {
         "the anti-solar side"
     );
     assert!(close(plane.views[30].azimuth_deg, 120.0));
-    // paths / cells² = 1e6 / 16384 = 61.04 → 62 photons per cell.
+    // paths / cells² = 1e6 / 16384 = 61.04 → 62 samples per cell.
     assert_eq!(plane.spp, 62);
 
     // Zeniths 0, 30, 60 (90 is excluded); 12 azimuths each but at the zenith.
@@ -395,7 +395,7 @@ fn bad_brf_sensors_are_errors_at_their_keys() {
             "13: sensors.b.brf: give exactly one of `directions`, `principal_plane` or `hemisphere` (2 given)",
             "18: sensors.c.paths: give `spp` or `paths`, not both",
             "21: sensors.d.paths: `paths` is for `brf` sensors",
-            "22: sensors.e: missing field `spp` (photons per start cell) or `paths`",
+            "22: sensors.e: missing field `spp` (samples per start cell) or `paths`",
             "23: sensors.e.brf.hemisphere: give `step` or `zenith_step` and `azimuth_step`, not both",
             "24: sensors.f: missing field `spp`",
         ],

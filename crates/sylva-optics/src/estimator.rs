@@ -29,8 +29,7 @@ pub fn roulette(beta: &mut Bands<f32>, n: usize, u: f32) -> bool {
 }
 
 /// The step from a path vertex at `x` (facing normal `n_f`, the side the path arrived on) to
-/// the next segment, shared by the backward sensor paths and the forward photons of the
-/// directional-BRF sensor: stop at `max_depth`; choose the lobe (updating β); draw a cosine
+/// the next segment, shared by every sensor's backward paths: stop at `max_depth`; choose the lobe (updating β); draw a cosine
 /// direction on its side; offset the origin; from depth + 1 ≥ `min_depth` play Russian
 /// roulette. Random numbers in that order: lobe, u1, u2, roulette. Returns the next origin and
 /// direction, or `None` when the path ends. Mirrored by `next_segment` in optics.glsl.

@@ -38,11 +38,6 @@ pub struct GpuPass {
     pub n_materials: u32,
     /// Padding to a multiple of 16 bytes.
     pub _pad: u32,
-    /// Horizontal irradiance E_b carried by a directional-BRF sensor's sun photon per band:
-    /// the direct fraction f_b (0 in thermal bands).
-    pub photon_sun: [f32; MAX_BANDS],
-    /// E_b of its sky photon: 1 − f_b in reflective bands, 0 in thermal bands.
-    pub photon_sky: [f32; MAX_BANDS],
 }
 
 /// Per-launch constants (push constants): the view's grid and the block of rows and samples.
@@ -154,7 +149,7 @@ mod tests {
 
     #[test]
     fn pass_layout_matches_layout_glsl() {
-        assert_eq!(size_of::<GpuPass>(), 192);
+        assert_eq!(size_of::<GpuPass>(), 128);
         assert_eq!(offset_of!(GpuPass, sun_irradiance), 0);
         assert_eq!(offset_of!(GpuPass, sky_radiance), 32);
         assert_eq!(offset_of!(GpuPass, to_sun), 64);
@@ -168,8 +163,6 @@ mod tests {
         assert_eq!(offset_of!(GpuPass, max_depth), 116);
         assert_eq!(offset_of!(GpuPass, n_materials), 120);
         assert_eq!(offset_of!(GpuPass, _pad), 124);
-        assert_eq!(offset_of!(GpuPass, photon_sun), 128);
-        assert_eq!(offset_of!(GpuPass, photon_sky), 160);
     }
 
     #[test]

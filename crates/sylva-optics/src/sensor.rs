@@ -269,48 +269,6 @@ pub fn camera_start(position: Vec3, d: Vec3, prism: &Prism, periodic: bool) -> O
     Some(q)
 }
 
-/// The start of a forward (sun or sky) photon of the directional-BRF sensor: the point at
-/// fractional position (`u`, `v`) of cell (`col`, `row`) of `cells`, on the prism's top.
-pub fn photon_start(cells: &OrthoGrid, col: u32, row: u32, u: f32, v: f32, prism: &Prism) -> Vec3 {
-    let p = cells.cell_point(col, row, u, v);
-    Vec3::new(p.x, p.y, prism.z[1])
-}
-
-/// The connection of a forward photon's vertex to a distant viewer in direction `to_view`
-/// (unit, up) for the directional-BRF sensor (docs/PHYSICS_CHOICES.md, "Directional BRF"):
-/// the photon arrived on the side of facing normal `n_f`; the Lambertian BSDF times |n·v| over
-/// cos θv, per band, is written to `weight` (ρ_b · (n_f·v) / cos θv on the lit side,
-/// τ_b · |n_f·v| / cos θv on the other), and the normal of the side the viewer is on is
-/// returned (the shadow ray's offset direction). `None` when every weight is 0.
-pub fn view_connection(
-    optics: &crate::Bands<crate::surface::Optics>,
-    n: usize,
-    n_f: Vec3,
-    to_view: Vec3,
-    weight: &mut crate::Bands<f32>,
-) -> Option<Vec3> {
-    let c = n_f.dot(to_view);
-    let cos_v = to_view.z;
-    let mut any = false;
-    for (b, w) in weight.iter_mut().enumerate() {
-        *w = 0.0;
-        if b >= n {
-            continue;
-        }
-        let k = if c > 0.0 {
-            optics[b].reflectance
-        } else {
-            optics[b].transmittance
-        };
-        *w = k * c.abs() / cos_v;
-        any |= *w > 0.0;
-    }
-    if !any || c == 0.0 {
-        return None;
-    }
-    Some(if c > 0.0 { n_f } else { -n_f })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -447,31 +405,5 @@ mod tests {
         // Open, beside the tile at canopy height, looking into it: enters through the side.
         let s = camera_start(Vec3::new(-5.0, 5.0, 1.0), Vec3::X, &prism, false).expect("enters");
         assert!((s - Vec3::new(0.0, 5.0, 1.0)).length() < 1e-5);
-    }
-
-    #[test]
-    fn view_connection_weights_lit_and_transmitted_sides() {
-        use crate::surface::Optics;
-        let mut optics = [Optics::default(); crate::MAX_BANDS];
-        optics[0] = Optics {
-            reflectance: 0.4,
-            transmittance: 0.2,
-        };
-        optics[1] = Optics {
-            reflectance: 0.3,
-            transmittance: 0.0,
-        };
-        let mut w = [0.0f32; crate::MAX_BANDS];
-        let v = crate::frame::dir_deg(60.0, 0.0);
-        // Lit face up, viewer above: ρ · cos / cos θv.
-        let side = view_connection(&optics, 2, Vec3::Z, v, &mut w).expect("reflects");
-        assert_eq!(side, Vec3::Z);
-        assert!((w[0] - 0.4).abs() < 1e-6 && (w[1] - 0.3).abs() < 1e-6);
-        // Lit face down (photon came from below): the viewer sees the transmitted side.
-        let side = view_connection(&optics, 2, -Vec3::Z, v, &mut w).expect("transmits");
-        assert_eq!(side, Vec3::Z);
-        assert!((w[0] - 0.2).abs() < 1e-6 && w[1] == 0.0);
-        optics[0].transmittance = 0.0;
-        assert!(view_connection(&optics, 2, -Vec3::Z, v, &mut w).is_none());
     }
 }

@@ -8,6 +8,7 @@
 //! caller (`sylva-exp`). This crate knows no backend and no file.
 #![warn(missing_docs)]
 
+pub mod brf_moments;
 mod error;
 mod image;
 mod pass;

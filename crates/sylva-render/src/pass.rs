@@ -35,9 +35,10 @@ pub enum PassCamera {
     Pinhole(Pinhole),
     /// A fisheye camera; `PassView::grid` gives only the image size. Escaping samples are gaps.
     Fisheye(Fisheye),
-    /// One direction of a directional-BRF sensor: forward photons start on the cells of
-    /// `PassView::grid` (the tile at the prism's top) and connect to `to_sensor`. The views of
-    /// one such sensor are consecutive in [`Pass::views`] and share their photons.
+    /// One direction of a directional-BRF sensor: primary rays start on the cells of
+    /// `PassView::grid` (the tile at the prism's top) along one of the sensor's directions,
+    /// and each hit is shared with every direction that sees it. The views of one such sensor
+    /// are consecutive in [`Pass::views`] and share their samples.
     Brf,
 }
 
@@ -49,9 +50,9 @@ pub struct PassView {
     /// Index of the view in the sensor.
     pub view: usize,
     /// Random stream id of the view: sensor << 16 | view (for a `Brf` sensor: sensor << 16,
-    /// the same for all its directions, which share their photons).
+    /// the same for all its directions, which share their samples).
     pub stream: u32,
-    /// Footprint grid (orthographic), image size (cameras) or photon cells (`Brf`).
+    /// Footprint grid (orthographic), image size (cameras) or start cells (`Brf`).
     pub grid: OrthoGrid,
     /// Unit direction toward the sensor (orthographic and `Brf`; the optical axis reversed for
     /// cameras).

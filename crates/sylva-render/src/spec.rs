@@ -90,12 +90,13 @@ pub enum SensorKind {
         /// Zenith rings of equal angular width for the gap-fraction table.
         rings: u32,
     },
-    /// Image-mean BRF of the whole tile in every view direction at once, from forward paths
-    /// started from the sun and the sky on a `cells` × `cells` grid over the tile's top and
-    /// connected to each direction (docs/PHYSICS_CHOICES.md, "Directional BRF"). Reflective
-    /// bands only (thermal bands of the pass are NaN); periodic boundary only.
+    /// Image-mean radiance of the whole tile in every view direction at once (BRF, or
+    /// brightness temperature in thermal bands), from shared samples: each starts on a `cells`
+    /// × `cells` grid over the tile's top along one direction, and its hit serves every
+    /// direction that sees it (docs/PHYSICS_CHOICES.md, "Directional BRF"). Periodic boundary
+    /// only.
     Brf {
-        /// Photon start cells per tile side; each cell gets `spp` sun and `spp` sky photons.
+        /// Start cells per tile side; each cell gets `spp` samples.
         cells: u32,
     },
 }

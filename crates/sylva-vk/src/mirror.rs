@@ -20,10 +20,8 @@
 //! `Pinhole::ray_dir(pixel % 40, (pixel / 40) % 20, u1, u2)`; 59–62 df = `Fisheye::ray_dir(pixel
 //! % 24, (pixel / 7) % 24, u1, u2)` (direction, ok); 63–64 `pixel_axis_angle` of that pixel
 //! (angle, ok); 65–68 periodic and 69–72 open `camera_start(position, dp)` (point, ok); when df
-//! exists, 73–76 periodic and 77–80 open `camera_start(position, df)`; 81–83
-//! `photon_start(grid, pixel % 20, (pixel / 20) % 10, u3, u4)`; 84–89 `view_connection` with the
-//! optics of `choose_lobe`, n = 2 bands, n_f = `n`, to_view = v (w0, w1, side, ok). Points and
-//! directions of a `None` are 0.
+//! exists, 73–76 periodic and 77–80 open `camera_start(position, df)`. Points and directions
+//! of a `None` are 0.
 
 use crate::buffer::BufferDesc;
 use crate::device::{Context, DeviceSelector};

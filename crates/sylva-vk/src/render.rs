@@ -12,6 +12,7 @@ use sylva_optics::gpu::{
     GpuCamera, GpuLaunch, GpuMaterial, GpuPass, GpuTriangle, CAMERA_BRF, CAMERA_FISHEYE,
     CAMERA_ORTHO, CAMERA_PINHOLE,
 };
+use sylva_render::brf_moments::{direction_bands, moments};
 use sylva_render::{
     rounds, BandImage, Pass, PassCamera, Progress, Render, RenderSpec, Renderer, Timing, ViewImage,
 };
@@ -261,14 +262,6 @@ impl VulkanRenderer {
             max_depth: pass.max_depth,
             n_materials: materials.len() as u32,
             _pad: 0,
-            photon_sun: pass.direct_fraction,
-            photon_sky: std::array::from_fn(|b| {
-                if b < n && !pass.thermal[b] {
-                    1.0 - pass.direct_fraction[b]
-                } else {
-                    0.0
-                }
-            }),
         };
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
         let pass_buf = self
@@ -308,15 +301,15 @@ impl VulkanRenderer {
         let ctx = &self.ctx;
 
         // Sum and count buffers, sized for the largest group: an image's 2 × bands sums per
-        // pixel, or a directional-BRF sensor's 3 × directions × bands floats per cell (sums,
-        // squares and the current sample's values).
+        // pixel, or a directional-BRF sensor's (moments + 1) floats per direction and cell
+        // (`sylva_render::brf_moments`, and the current sample's g_k).
         let mut sums_floats = 1u64;
         let mut max_pixels = 1u64;
         for g in &groups {
             let pv = &pass.views[g.start];
             let cells = pv.grid.width as u64 * pv.grid.height as u64;
             let floats = if pv.camera == PassCamera::Brf {
-                3 * g.len() as u64 * n as u64 * cells
+                (moments(n) as u64 + 1) * g.len() as u64 * cells
             } else {
                 max_pixels = max_pixels.max(cells);
                 2 * n as u64 * cells
@@ -497,8 +490,8 @@ impl VulkanRenderer {
         }
     }
 
-    /// Renders the directions `group` of one directional-BRF sensor from one set of forward
-    /// photons: 1 × 1 images of each direction's cell-mean radiance (BRF = π · mean) and its
+    /// Renders the directions `group` of one directional-BRF sensor from one set of shared
+    /// samples: 1 × 1 images of each direction's cell-mean radiance (BRF = π · mean) and its
     /// standard error, in rounds while any direction's target asks for more samples.
     #[allow(clippy::too_many_arguments)]
     fn render_brf(
@@ -527,13 +520,13 @@ impl VulkanRenderer {
             ..GpuLaunch::default()
         };
         let sensor = &spec.sensors[pv0.sensor];
-        let mut acc = vec![0.0f64; 2 * k_dirs * n * cells];
+        let mut acc = vec![0.0f64; k_dirs * moments(n) * cells];
         let t = Instant::now();
         self.clear(bufs)?;
         clock.readback_s += t.elapsed().as_secs_f64();
-        // A photon vertex traces one continuation and up to one connection per direction; an
-        // image path vertex about two rays: launches are shortened by that ratio.
-        let cost = 1 + k_dirs as u64;
+        // A sample traces a primary ray, up to one (cheaper, any-hit) shadow ray per direction
+        // and one or two image-like paths: launches are shortened by about that ratio.
+        let cost = 1 + k_dirs as u64 / 2;
         let mut done = 0u32;
         let mut total = pv0.spp;
         loop {
@@ -555,31 +548,9 @@ impl VulkanRenderer {
             )?;
             progress.finish();
             done = total;
+            let m = moments(n);
             let images: Vec<Vec<BandImage>> = (0..k_dirs)
-                .map(|k| {
-                    (0..n)
-                        .map(|b| {
-                            if pass.thermal[b] {
-                                return BandImage {
-                                    mean: vec![f32::NAN],
-                                    stderr: vec![f32::NAN],
-                                };
-                            }
-                            let i = k * n + b;
-                            let cell_img = BandImage::from_sums(
-                                &acc[2 * i * cells..(2 * i + 1) * cells],
-                                &acc[(2 * i + 1) * cells..(2 * i + 2) * cells],
-                                done,
-                                &[],
-                            );
-                            let (m, se) = cell_img.image_mean();
-                            BandImage {
-                                mean: vec![m as f32],
-                                stderr: vec![se as f32],
-                            }
-                        })
-                        .collect()
-                })
+                .map(|k| direction_bands(n, cells, done, |c, q| acc[(k * m + q) * cells + c]))
                 .collect();
             let next = group
                 .clone()
@@ -830,7 +801,7 @@ struct Clock {
 }
 
 /// The pass's views in render order, grouped: each image view alone, the consecutive
-/// directions of one directional-BRF sensor together (they share their photons).
+/// directions of one directional-BRF sensor together (they share their samples).
 fn view_groups(pass: &Pass) -> Vec<std::ops::Range<usize>> {
     let mut groups: Vec<std::ops::Range<usize>> = Vec::new();
     for (i, pv) in pass.views.iter().enumerate() {

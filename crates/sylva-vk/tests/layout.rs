@@ -93,8 +93,6 @@ fn layout_glsl_matches_sylva_optics_gpu() {
             ("max_depth", offset_of!(GpuPass, max_depth)),
             ("n_materials", offset_of!(GpuPass, n_materials)),
             ("_pad", offset_of!(GpuPass, _pad)),
-            ("photon_sun", offset_of!(GpuPass, photon_sun)),
-            ("photon_sky", offset_of!(GpuPass, photon_sky)),
         ],
     );
     check(

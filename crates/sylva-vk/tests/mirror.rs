@@ -9,9 +9,7 @@ use glam::Vec3;
 use sylva_optics::boundary::{Exit, Prism};
 use sylva_optics::estimator::roulette;
 use sylva_optics::rng::{pcg_hash, seed_key, Rng};
-use sylva_optics::sensor::{
-    camera_start, ortho_start, photon_start, view_connection, Fisheye, OrthoGrid, Pinhole,
-};
+use sylva_optics::sensor::{camera_start, ortho_start, Fisheye, OrthoGrid, Pinhole};
 use sylva_optics::surface::{
     choose_lobe, facing_normal, offset_origin, reflect_probability, sample_cosine, sun_bsdf, Lobe,
     Optics,
@@ -121,7 +119,7 @@ fn encode(c: &Case) -> [u32; CASE_WORDS] {
 /// The mirrored camera functions of case `i` (words 56–89, see `sylva_vk::mirror`).
 fn check_cameras(i: usize, c: &Case, out: &[u32; RESULT_WORDS]) {
     let f = |k: usize| f32::from_bits(out[k]);
-    let [u1, u2, u3, u4] = c.u;
+    let [u1, u2, _, _] = c.u;
     let pixel = c.keys[2];
     let tol = 1e-5f32;
     let dp = c.cam.ray_dir(pixel % 40, (pixel / 40) % 20, u1, u2);
@@ -167,26 +165,6 @@ fn check_cameras(i: usize, c: &Case, out: &[u32; RESULT_WORDS]) {
     starts(dp, 65);
     if let (Some(df), false) = (df, near_edge) {
         starts(df, 73);
-    }
-    let ps = photon_start(&GRID, pixel % 20, (pixel / 20) % 10, u3, u4, &PRISM);
-    close3("photon_start", i, out, 81, ps, 1e-6);
-    let mut optics = [Optics::default(); MAX_BANDS];
-    optics[0] = Optics {
-        reflectance: u3 * 0.5,
-        transmittance: u4 * 0.4,
-    };
-    optics[1] = Optics {
-        reflectance: u4 * 0.5,
-        transmittance: u3 * 0.3,
-    };
-    let v = sample_cosine(Vec3::Z, u3, u4);
-    let mut w = [0.0f32; MAX_BANDS];
-    let side = view_connection(&optics, 2, c.n, v, &mut w);
-    close("view_connection w0", i, f(84), w[0], tol);
-    close("view_connection w1", i, f(85), w[1], tol);
-    assert_eq!(out[89], side.is_some() as u32, "case {i} view_connection");
-    if let Some(s) = side {
-        close3("view_connection side", i, out, 86, s, 0.0);
     }
 }
 

@@ -625,7 +625,7 @@ impl Validator<'_> {
             (None, None, Some(_)) => {
                 self.err(
                     key,
-                    "missing field `spp` (photons per start cell) or `paths` (in all)",
+                    "missing field `spp` (samples per start cell) or `paths` (in all)",
                 );
                 None
             }
