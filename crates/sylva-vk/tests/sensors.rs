@@ -494,11 +494,17 @@ fn brf_sensor_matches_orthographic_means_and_the_cpu() {
         &scene,
         &spec(two_bands(), (35.0, 150.0), brf_sensor(8, &dirs, 24), 33),
     );
-    for k in 0..3 {
+    assert_brf_agrees(&vb, &vo, &cb, 24);
+}
+
+/// Per direction and band: the device brf sensor `vb` (at `spp`) within 3 combined standard
+/// errors of the orthographic image means `vo` and of the CPU's brf sensor `cb`.
+fn assert_brf_agrees(vb: &Render, vo: &Render, cb: &Render, spp: u32) {
+    for k in 0..vb.views.len() {
         let (b, o, c) = (&vb.views[k], &vo.views[k], &cb.views[k]);
-        assert_eq!((b.width, b.height, b.spp, b.nodata), (1, 1, 24, 0));
+        assert_eq!((b.width, b.height, b.spp, b.nodata), (1, 1, spp, 0));
         assert_eq!(b.view, o.view);
-        for band in 0..2 {
+        for band in 0..b.bands.len() {
             let (mb, sb) = (b.bands[band].mean[0] as f64, b.bands[band].stderr[0] as f64);
             let (mo, so) = o.bands[band].image_mean();
             let (mc, sc) = (c.bands[band].mean[0] as f64, c.bands[band].stderr[0] as f64);
@@ -524,6 +530,63 @@ fn brf_sensor_matches_orthographic_means_and_the_cpu() {
             );
         }
     }
+}
+
+/// The device brf sensor's thermal band: over a leaf layer and soil with distinct sunlit and
+/// shaded temperatures, the band radiance per direction equals the orthographic images' thermal
+/// means and the CPU's brf sensor within 3 combined standard errors (the red band is checked
+/// alongside).
+#[test]
+fn brf_sensor_thermal_band_matches_orthographic_means_and_the_cpu() {
+    let Some(mut r) = renderer() else { return };
+    let mut scene = leaf_layer(4.0, 1200, 0.16, [0.3, 1.5], Some((0.12, 0.25)), 6);
+    // Materials: leaf, then soil.
+    for (m, (sunlit_k, shaded_k)) in scene
+        .materials
+        .iter_mut()
+        .zip([(305.0, 299.0), (321.0, 296.0)])
+    {
+        m.optics.insert(
+            "tir".into(),
+            sylva_scene::Optics {
+                reflectance: 0.03,
+                transmittance: 0.0,
+            },
+        );
+        m.temperature = Some(sylva_scene::Temperature { sunlit_k, shaded_k });
+    }
+    let bands = || {
+        vec![
+            reflective("red", 0.876),
+            sylva_render::Band {
+                name: "tir".into(),
+                range_um: Some([8.0, 14.0]),
+                kind: sylva_render::BandKind::Thermal {
+                    sky_temperature_k: 260.0,
+                },
+            },
+        ]
+    };
+    let dirs = [(0.0, 0.0), (40.0, 150.0), (40.0, 330.0)];
+    let vb = render(
+        &mut r,
+        &scene,
+        &spec(bands(), (35.0, 150.0), brf_sensor(8, &dirs, 16), 41),
+    );
+    let mut ortho = ortho_sensor(1.0, 0.0, 0.0, 32);
+    ortho.views = dirs.iter().map(|&(z, a)| view(z, a)).collect();
+    let vo = render(&mut r, &scene, &spec(bands(), (35.0, 150.0), ortho, 42));
+    let mut cpu = sylva_cpu::CpuRenderer::new(None);
+    let cb = render(
+        &mut cpu,
+        &scene,
+        &spec(bands(), (35.0, 150.0), brf_sensor(8, &dirs, 16), 43),
+    );
+    assert_brf_agrees(&vb, &vo, &cb, 16);
+    // The sunlit side is warmer: the view toward the sun's azimuth sees more sunlit soil.
+    let hot = vb.views[1].bands[1].mean[0];
+    let cold = vb.views[2].bands[1].mean[0];
+    assert!(hot > cold, "sun side {hot} vs far side {cold}");
 }
 
 fn with_target(mut s: Sensor, brf: f64, max_spp: u32) -> Sensor {
