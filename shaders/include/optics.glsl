@@ -165,7 +165,7 @@ vec3 sample_cosine(vec3 n, float u1, float u2) {
 }
 
 // Mirrors sylva_optics::surface::OFFSET_SCALE.
-#define OFFSET_SCALE 2e-5
+#define OFFSET_SCALE 2e-6
 
 // Mirrors sylva_optics::surface::offset_origin.
 vec3 offset_origin(vec3 x, vec3 n) {

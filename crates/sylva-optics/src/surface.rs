@@ -111,10 +111,10 @@ pub fn sample_cosine(n: Vec3, u1: f32, u2: f32) -> Vec3 {
 }
 
 /// Relative size of the origin offset that keeps a new ray off the surface it leaves.
-pub const OFFSET_SCALE: f32 = 2e-5;
+pub const OFFSET_SCALE: f32 = 2e-6;
 
 /// The origin of a ray leaving surface point `x` into the side of unit normal `n`: `x` moved
-/// along `n` by OFFSET_SCALE · (1 + max |coordinate|) metres (about 2 mm at 100 m from the
+/// along `n` by OFFSET_SCALE · (1 + max |coordinate|) metres (about 0.2 mm at 100 m from the
 /// origin, well above `f32` rounding there). Rays then start at t = 0.
 pub fn offset_origin(x: Vec3, n: Vec3) -> Vec3 {
     let m = x.x.abs().max(x.y.abs()).max(x.z.abs());
