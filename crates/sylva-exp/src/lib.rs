@@ -30,5 +30,5 @@ pub use experiment::{
     Placement, SceneReport, TreeList, Variants,
 };
 pub use limits::{Limits, LimitsDef};
-pub use output::{write_outputs, OutputReport, Quantity, RunInfo, SummaryRow};
+pub use output::{band_mean_value, write_outputs, OutputReport, Quantity, RunInfo, SummaryRow};
 pub use run::{render_scene, run, RunOptions, RunReport};

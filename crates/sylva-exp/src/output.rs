@@ -82,6 +82,28 @@ pub struct SummaryRow {
     pub stderr: f64,
 }
 
+impl SummaryRow {
+    /// The row of band `band` of `view` of sensor `sensor`.
+    pub fn new(
+        sensor: &str,
+        view: &sylva_render::View,
+        band: &str,
+        (quantity, value, stderr): (Quantity, f64, f64),
+    ) -> SummaryRow {
+        SummaryRow {
+            sensor: sensor.to_string(),
+            label: view.label.clone(),
+            signed_zenith: view.signed_zenith_deg,
+            view_zenith: view.zenith_deg,
+            view_azimuth: view.azimuth_deg,
+            band: band.to_string(),
+            quantity,
+            value,
+            stderr,
+        }
+    }
+}
+
 /// What [`write_outputs`] wrote.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OutputReport {
@@ -139,7 +161,7 @@ struct BandProducts {
 /// A band's summary value from an image-mean radiance `m` and its standard error `e`: BRF
 /// (π · m) without a Planck table, else the brightness temperature of `m` with its delta-method
 /// error (NaN where `m` ≤ 0).
-fn mean_value(table: Option<&PlanckTable>, m: f64, e: f64) -> (Quantity, f64, f64) {
+pub fn band_mean_value(table: Option<&PlanckTable>, m: f64, e: f64) -> (Quantity, f64, f64) {
     let pi = std::f64::consts::PI;
     match table {
         None => (Quantity::Brf, pi * m, pi * e),
@@ -519,7 +541,7 @@ pub fn write_outputs(
             for v in views {
                 for (b, img) in v.bands.iter().enumerate() {
                     let (m, e) = img.image_mean();
-                    let (quantity, value, se) = mean_value(tables[b].as_ref(), m, e);
+                    let (quantity, value, se) = band_mean_value(tables[b].as_ref(), m, e);
                     csv.push_str(&format!(
                         "{},{},{},{},{},{},{},{}\n",
                         v.view.label,
@@ -531,17 +553,12 @@ pub fn write_outputs(
                         csv_number(value),
                         csv_number(se)
                     ));
-                    summary.push(SummaryRow {
-                        sensor: sensor.name.clone(),
-                        label: v.view.label.clone(),
-                        signed_zenith: v.view.signed_zenith_deg,
-                        view_zenith: v.view.zenith_deg,
-                        view_azimuth: v.view.azimuth_deg,
-                        band: names[b].to_string(),
-                        quantity,
-                        value,
-                        stderr: se,
-                    });
+                    summary.push(SummaryRow::new(
+                        &sensor.name,
+                        &v.view,
+                        names[b],
+                        (quantity, value, se),
+                    ));
                 }
                 let (spp_used, target, achieved_error, target_met) = view_fields(sensor, v);
                 nodata_total += v.nodata;
@@ -686,18 +703,10 @@ pub fn write_outputs(
             // Summary rows.
             for (b, img) in v.bands.iter().enumerate() {
                 let (m, e) = img.image_mean();
-                let row = |quantity, value, stderr| SummaryRow {
-                    sensor: sensor.name.clone(),
-                    label: v.view.label.clone(),
-                    signed_zenith: v.view.signed_zenith_deg,
-                    view_zenith: v.view.zenith_deg,
-                    view_azimuth: v.view.azimuth_deg,
-                    band: names[b].to_string(),
-                    quantity,
-                    value,
-                    stderr,
+                let row = |quantity, value, stderr| {
+                    SummaryRow::new(&sensor.name, &v.view, names[b], (quantity, value, stderr))
                 };
-                let (quantity, value, se) = mean_value(tables[b].as_ref(), m, e);
+                let (quantity, value, se) = band_mean_value(tables[b].as_ref(), m, e);
                 summary.push(row(quantity, value, se));
                 if let (Some(t), true) = (&tables[b], exp.band_centre[b]) {
                     let tc = band_centre_temperature(t.range_um(), m);

@@ -12,7 +12,7 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use sylva_exp::schema::SceneDef;
-use sylva_exp::{write_atomic, Experiment, Object, Quantity, RunInfo, SummaryRow};
+use sylva_exp::{band_mean_value, write_atomic, Experiment, Object, Quantity, RunInfo, SummaryRow};
 use sylva_optics::thermal::{band_centre_temperature, planck_dt, PlanckTable};
 use sylva_render::{BandKind, NoProgress, Progress, Render, Renderer, Timing};
 use sylva_scene::{Scene, Tile};
@@ -277,37 +277,18 @@ pub(crate) fn summary_rows_cached(
         for v in views {
             for (b, img) in v.bands.iter().enumerate().take(exp.bands.len()) {
                 let (m, e) = img.image_mean();
-                let row = |quantity, value, stderr| SummaryRow {
-                    sensor: sensor.name.clone(),
-                    label: v.view.label.clone(),
-                    signed_zenith: v.view.signed_zenith_deg,
-                    view_zenith: v.view.zenith_deg,
-                    view_azimuth: v.view.azimuth_deg,
-                    band: exp.bands[b].name.clone(),
-                    quantity,
-                    value,
-                    stderr,
+                let band = exp.bands[b].name.as_str();
+                let row = |quantity, value, stderr| {
+                    SummaryRow::new(&sensor.name, &v.view, band, (quantity, value, stderr))
                 };
-                match &tables[b] {
-                    None => summary.push(row(
-                        Quantity::Brf,
-                        std::f64::consts::PI * m,
-                        std::f64::consts::PI * e,
-                    )),
-                    Some(t) => {
-                        let bt = t.temperature(m);
-                        let se = if m > 0.0 {
-                            t.temperature_stderr(m, e)
-                        } else {
-                            f64::NAN
-                        };
-                        summary.push(row(Quantity::Bt, bt, se));
-                        if exp.band_centre.get(b).copied().unwrap_or(false) {
-                            let tc = band_centre_temperature(t.range_um(), m);
-                            let lc = 0.5 * (t.range_um()[0] + t.range_um()[1]);
-                            summary.push(row(Quantity::BtBandCentre, tc, e / planck_dt(lc, tc)));
-                        }
-                    }
+                let (quantity, value, se) = band_mean_value(tables[b].as_ref(), m, e);
+                summary.push(row(quantity, value, se));
+                if let (Some(t), true) =
+                    (&tables[b], exp.band_centre.get(b).copied().unwrap_or(false))
+                {
+                    let tc = band_centre_temperature(t.range_um(), m);
+                    let lc = 0.5 * (t.range_um()[0] + t.range_um()[1]);
+                    summary.push(row(Quantity::BtBandCentre, tc, e / planck_dt(lc, tc)));
                 }
             }
         }
