@@ -5,8 +5,9 @@ use std::path::PathBuf;
 
 /// One problem in an experiment file, located by file, line, column and key path.
 ///
-/// Displays as `file:line:col: path: message` (the path is left out when the problem concerns the
-/// whole file, e.g. malformed YAML).
+/// Displays as `file:line:col: path: message`; the path is left out when the problem concerns the
+/// whole file (e.g. malformed YAML), and `line:col` when the position is unknown (line 0: a
+/// file that is not text, or a command-line option such as `--spp`).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Diagnostic {
     /// The experiment file.
@@ -24,7 +25,11 @@ pub struct Diagnostic {
 
 impl fmt::Display for Diagnostic {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}:{}:{}: ", self.file.display(), self.line, self.column)?;
+        if self.line == 0 {
+            write!(f, "{}: ", self.file.display())?;
+        } else {
+            write!(f, "{}:{}:{}: ", self.file.display(), self.line, self.column)?;
+        }
         if !self.path.is_empty() {
             write!(f, "{}: ", self.path)?;
         }

@@ -463,6 +463,8 @@ sensors:
             .unwrap_err()
             .to_string();
         assert!(e.contains("--spp") && e.contains("max_samples"), "{e}");
+        // A command-line option has no position in the file: no made-up `:0:0`.
+        assert!(e.starts_with("/nowhere/e.yaml: --spp: "), "{e}");
     }
 
     #[test]
