@@ -197,13 +197,14 @@ uint path_loop(vec3 o, vec3 d, inout Rng rng, Prism prism, bool periodic,
     return TRACE_HIT;
 }
 
-// One sample of pixel (col, row) of the launch's view (orthographic, pinhole or fisheye).
-uint sample_pixel(GpuCamera cam, uint col, uint row, uint pixel, uint sample_index, Prism prism,
-                  bool periodic, out float L[MAX_BANDS]) {
+// One sample of pixel (col, row) of view `view` (orthographic, pinhole or fisheye), random
+// stream `stream`.
+uint sample_pixel(GpuCamera cam, uint view, uint stream, uint col, uint row, uint pixel,
+                  uint sample_index, Prism prism, bool periodic, out float L[MAX_BANDS]) {
     for (uint b = 0u; b < MAX_BANDS; ++b) {
         L[b] = 0.0;
     }
-    Rng rng = rng_new(g_pass.seed_key, launch.stream, pixel, sample_index);
+    Rng rng = rng_new(g_pass.seed_key, stream, pixel, sample_index);
     float ju = rng_next_f32(rng);
     float jv = rng_next_f32(rng);
     vec3 o;
@@ -242,10 +243,11 @@ uint sample_pixel(GpuCamera cam, uint col, uint row, uint pixel, uint sample_ind
         OrthoGrid grid =
             OrthoGrid(launch.grid_x, launch.grid_y, launch.width, launch.height, launch.z_ref);
         vec3 p = cell_point(grid, col, row, ju, jv);
-        if (!ortho_start(p, launch.to_sensor, prism, periodic, o)) {
+        vec3 to_sensor = directions[view].xyz;
+        if (!ortho_start(p, to_sensor, prism, periodic, o)) {
             return SAMPLE_NODATA;
         }
-        d = -launch.to_sensor;
+        d = -to_sensor;
     }
     return path_loop(o, d, rng, prism, periodic, L) == TRACE_HIT ? SAMPLE_OK : SAMPLE_NODATA;
 }
@@ -339,7 +341,12 @@ void main() {
     uint n = N_BANDS;
     Prism prism = Prism(g_pass.prism_x, g_pass.prism_y, g_pass.prism_z);
     bool periodic = g_pass.periodic != 0u;
-    GpuCamera cam = cameras[launch.view];
+    // Launch depth z is the launch's view z (a directional-BRF sensor: always one).
+    uint z = gl_LaunchIDEXT.z;
+    uint view = launch.view + z;
+    uint stream = launch.stream + z;
+    uint pixels = launch.width * launch.height;
+    GpuCamera cam = cameras[view];
     if (cam.kind == CAMERA_BRF) {
         brf_cell(cam, col, row, prism, periodic);
         atomicAdd(ray_counters[pixel % RAY_COUNTER_SLOTS], g_rays);
@@ -349,7 +356,7 @@ void main() {
         float angle;
         Fisheye f = Fisheye(cam.position, cam.looking_up != 0u, cam.half_fov, launch.width);
         if (!fisheye_pixel_axis_angle(f, col, row, angle)) {
-            counts[pixel] = COUNT_OUTSIDE;
+            counts[z * pixels + pixel] = COUNT_OUTSIDE;
             return;
         }
     }
@@ -362,7 +369,8 @@ void main() {
     uint counted = 0u;
     for (uint k = 0u; k < launch.samples; ++k) {
         float L[MAX_BANDS];
-        uint r = sample_pixel(cam, col, row, pixel, launch.sample0 + k, prism, periodic, L);
+        uint r = sample_pixel(cam, view, stream, col, row, pixel, launch.sample0 + k, prism,
+                              periodic, L);
         if (r == SAMPLE_NODATA) {
             counted += 1u;
             continue;
@@ -376,12 +384,12 @@ void main() {
             s2[b] += L[b] * L[b];
         }
     }
-    uint pixels = launch.width * launch.height;
+    uint block = z * 2u * n * pixels;
     for (uint b = 0u; b < MAX_BANDS; ++b) {
         if (b >= n) break;
-        sums[(2u * b) * pixels + pixel] += s1[b];
-        sums[(2u * b + 1u) * pixels + pixel] += s2[b];
+        sums[block + (2u * b) * pixels + pixel] += s1[b];
+        sums[block + (2u * b + 1u) * pixels + pixel] += s2[b];
     }
-    counts[pixel] += counted;
+    counts[z * pixels + pixel] += counted;
     atomicAdd(ray_counters[pixel % RAY_COUNTER_SLOTS], g_rays);
 }

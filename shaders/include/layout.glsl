@@ -24,20 +24,19 @@ struct GpuPass {
     uint _pad;                       // 124
 };
 
-// Mirrors sylva_optics::gpu::GpuLaunch (64 bytes, the push constants).
+// Mirrors sylva_optics::gpu::GpuLaunch (48 bytes, the push constants). Launch depth z is view
+// `view + z` (stream `stream + z`, direction `directions[view + z]`, sums block z).
 struct GpuLaunch {
     vec2 grid_x;     // 0
     vec2 grid_y;     // 8
-    vec3 to_sensor;  // 16
-    float z_ref;     // 28
-    uint width;      // 32
-    uint height;     // 36
-    uint stream;     // 40
-    uint row0;       // 44
-    uint sample0;    // 48
-    uint samples;    // 52
-    uint view;       // 56
-    uint _pad;       // 60
+    float z_ref;     // 16
+    uint width;      // 20
+    uint height;     // 24
+    uint stream;     // 28
+    uint row0;       // 32
+    uint sample0;    // 36
+    uint samples;    // 40
+    uint view;       // 44
 };
 
 // Mirrors sylva_optics::gpu::CAMERA_* (GpuCamera.kind).

@@ -40,7 +40,11 @@ pub struct GpuPass {
     pub _pad: u32,
 }
 
-/// Per-launch constants (push constants): the view's grid and the block of rows and samples.
+/// Per-launch constants (push constants): the views' grid and the block of rows and samples.
+///
+/// A launch covers `width` × rows × views invocations: launch depth z is view `view + z`,
+/// whose random stream is `stream + z`, direction `directions[view + z]` and sums block z
+/// (the views of one launch are consecutive views of one image sensor, on one grid).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuLaunch {
@@ -48,15 +52,13 @@ pub struct GpuLaunch {
     pub grid_x: [f32; 2],
     /// Footprint south and north edges (m).
     pub grid_y: [f32; 2],
-    /// Unit direction toward the sensor.
-    pub to_sensor: [f32; 3],
     /// Height of the reference plane (m).
     pub z_ref: f32,
     /// Image columns.
     pub width: u32,
     /// Image rows.
     pub height: u32,
-    /// Random stream id of the view (sensor << 16 | view).
+    /// Random stream id of the launch's first view (sensor << 16 | view).
     pub stream: u32,
     /// First image row of this launch (launch row y is image row `row0 + y`).
     pub row0: u32,
@@ -64,10 +66,8 @@ pub struct GpuLaunch {
     pub sample0: u32,
     /// Samples per pixel in this launch.
     pub samples: u32,
-    /// Index of the view's [`GpuCamera`] in the camera buffer.
+    /// Index of the launch's first view's [`GpuCamera`] in the camera buffer.
     pub view: u32,
-    /// Padding to a multiple of 16 bytes.
-    pub _pad: u32,
 }
 
 /// [`GpuCamera::kind`] of an orthographic view.
@@ -167,19 +167,17 @@ mod tests {
 
     #[test]
     fn launch_layout_matches_layout_glsl() {
-        assert_eq!(size_of::<GpuLaunch>(), 64);
+        assert_eq!(size_of::<GpuLaunch>(), 48);
         assert_eq!(offset_of!(GpuLaunch, grid_x), 0);
         assert_eq!(offset_of!(GpuLaunch, grid_y), 8);
-        assert_eq!(offset_of!(GpuLaunch, to_sensor), 16);
-        assert_eq!(offset_of!(GpuLaunch, z_ref), 28);
-        assert_eq!(offset_of!(GpuLaunch, width), 32);
-        assert_eq!(offset_of!(GpuLaunch, height), 36);
-        assert_eq!(offset_of!(GpuLaunch, stream), 40);
-        assert_eq!(offset_of!(GpuLaunch, row0), 44);
-        assert_eq!(offset_of!(GpuLaunch, sample0), 48);
-        assert_eq!(offset_of!(GpuLaunch, samples), 52);
-        assert_eq!(offset_of!(GpuLaunch, view), 56);
-        assert_eq!(offset_of!(GpuLaunch, _pad), 60);
+        assert_eq!(offset_of!(GpuLaunch, z_ref), 16);
+        assert_eq!(offset_of!(GpuLaunch, width), 20);
+        assert_eq!(offset_of!(GpuLaunch, height), 24);
+        assert_eq!(offset_of!(GpuLaunch, stream), 28);
+        assert_eq!(offset_of!(GpuLaunch, row0), 32);
+        assert_eq!(offset_of!(GpuLaunch, sample0), 36);
+        assert_eq!(offset_of!(GpuLaunch, samples), 40);
+        assert_eq!(offset_of!(GpuLaunch, view), 44);
     }
 
     #[test]

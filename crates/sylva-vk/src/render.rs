@@ -30,6 +30,13 @@ const HARDWARE_PATHS_PER_LAUNCH: u64 = 1 << 24;
 /// Paths per launch on a CPU device (lavapipe), where a launch of leaf geometry takes seconds.
 const CPU_PATHS_PER_LAUNCH: u64 = 1 << 14;
 
+/// Largest sum buffer of the views traced in one launch (bytes): views are batched into one
+/// launch only while their sums fit (one 1000 × 1000 five-band image takes 40 MB).
+const BATCH_SUMS_BYTES: u64 = 1 << 28;
+
+/// Most views in one launch: the launch depth (Vulkan guarantees 65 535 × 64).
+const MAX_LAUNCH_VIEWS: u64 = 65_535;
+
 /// What the last render measured, beyond [`Render`]: device memory and structure sizes.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct RenderStats {
@@ -91,6 +98,7 @@ pub struct VulkanRenderer {
     pipelines: Vec<Option<RtPipeline>>,
     ctx: Context,
     paths_per_launch: u64,
+    max_views_per_launch: u32,
     stats: Option<RenderStats>,
     accel_builds: u64,
 }
@@ -118,6 +126,7 @@ impl VulkanRenderer {
             pipelines,
             ctx,
             paths_per_launch,
+            max_views_per_launch: u32::MAX,
             stats: None,
             accel_builds: 0,
         })
@@ -138,6 +147,34 @@ impl VulkanRenderer {
     /// Paths per launch now (see [`VulkanRenderer::set_paths_per_launch`]).
     pub fn paths_per_launch(&self) -> u64 {
         self.paths_per_launch
+    }
+
+    /// Caps the image views traced together in one launch (at least 1; default: no cap).
+    ///
+    /// Consecutive views of one image sensor (the 31 views of a principal plane, say) share
+    /// a launch while one view's pixels × samples are fewer than
+    /// [`VulkanRenderer::paths_per_launch`]: a 100 × 100 view alone leaves most of a GPU idle.
+    /// The views' random streams do not depend on the batching, so with the same samples per
+    /// launch the images are the same bit for bit; 1 traces every view on its own.
+    pub fn set_max_views_per_launch(&mut self, views: u32) {
+        self.max_views_per_launch = views.max(1);
+    }
+
+    /// Image views of `group` (consecutive views of one image sensor) traced per launch.
+    fn views_per_launch(&self, pass: &Pass, group: &std::ops::Range<usize>) -> usize {
+        let pv = &pass.views[group.start];
+        let pixels = (pv.grid.width as u64 * pv.grid.height as u64).max(1);
+        let paths = pixels * u64::from(pv.spp.clamp(1, FLUSH_SAMPLES));
+        let by_paths = self.paths_per_launch / paths;
+        let by_memory = BATCH_SUMS_BYTES / (2 * pass.n_bands as u64 * pixels * 4);
+        let by_dispatch = self.ctx.limits.max_dispatch / pixels;
+        by_paths
+            .min(by_memory)
+            .min(by_dispatch)
+            .min(MAX_LAUNCH_VIEWS)
+            .min(u64::from(self.max_views_per_launch))
+            .min(group.len() as u64)
+            .max(1) as usize
     }
 
     /// What the last successful render measured; `None` before the first.
@@ -300,19 +337,23 @@ impl VulkanRenderer {
         let pipeline = self.pipelines[n - 1].as_ref().expect("created above");
         let ctx = &self.ctx;
 
-        // Sum and count buffers, sized for the largest group: an image's 2 × bands sums per
-        // pixel, or a directional-BRF sensor's (moments + 1) floats per direction and cell
-        // (`sylva_render::brf_moments`, and the current sample's g_k).
+        // Sum and count buffers, sized for the largest launch: an image's 2 × bands sums per
+        // pixel per view traced together, or a directional-BRF sensor's (moments + 1) floats
+        // per direction and cell (`sylva_render::brf_moments`, and the current sample's g_k).
         let mut sums_floats = 1u64;
         let mut max_pixels = 1u64;
+        let mut batches = Vec::with_capacity(groups.len());
         for g in &groups {
             let pv = &pass.views[g.start];
             let cells = pv.grid.width as u64 * pv.grid.height as u64;
             let floats = if pv.camera == PassCamera::Brf {
+                batches.push(1);
                 (moments(n) as u64 + 1) * g.len() as u64 * cells
             } else {
-                max_pixels = max_pixels.max(cells);
-                2 * n as u64 * cells
+                let views = self.views_per_launch(&pass, g);
+                batches.push(views);
+                max_pixels = max_pixels.max(cells * views as u64);
+                2 * n as u64 * cells * views as u64
             };
             sums_floats = sums_floats.max(floats);
         }
@@ -350,7 +391,7 @@ impl VulkanRenderer {
         };
         let mut clock = Clock::default();
         let mut views = Vec::with_capacity(pass.views.len());
-        for g in &groups {
+        for (g, &batch) in groups.iter().zip(&batches) {
             let pv = &pass.views[g.start];
             if pv.camera == PassCamera::Brf {
                 views.extend(self.render_brf(
@@ -363,9 +404,12 @@ impl VulkanRenderer {
                     &mut clock,
                 )?);
             } else {
-                views.push(
-                    self.render_image(pipeline, &bufs, &pass, spec, g.start, progress, &mut clock)?,
-                );
+                for start in g.clone().step_by(batch) {
+                    let batch = start..(start + batch).min(g.end);
+                    views.extend(self.render_images(
+                        pipeline, &bufs, &pass, spec, batch, progress, &mut clock,
+                    )?);
+                }
             }
         }
         timings.push(Timing {
@@ -393,16 +437,70 @@ impl VulkanRenderer {
         })
     }
 
-    /// Renders image view `vi` of the pass (orthographic, pinhole or fisheye), in rounds while
-    /// its target asks for more samples.
+    /// Renders the image views `batch` of the pass (consecutive views of one orthographic,
+    /// pinhole or fisheye sensor on one grid): their first round together, each launch tracing
+    /// every view of the batch, then each view on its own in rounds while its target asks for
+    /// more samples.
     #[allow(clippy::too_many_arguments)]
-    fn render_image(
+    fn render_images(
+        &self,
+        p: &RtPipeline,
+        bufs: &ImageBuffers<'_>,
+        pass: &Pass,
+        spec: &RenderSpec,
+        batch: std::ops::Range<usize>,
+        progress: &dyn Progress,
+        clock: &mut Clock,
+    ) -> Result<Vec<ViewImage>> {
+        let pv = &pass.views[batch.start];
+        let pixels = pv.grid.width as usize * pv.grid.height as usize;
+        let block = 2 * pass.n_bands * pixels;
+        let n_views = batch.len();
+        let mut acc = vec![0.0f64; n_views * block];
+        let mut counts = vec![0u32; n_views * pixels];
+        let t = Instant::now();
+        self.clear(bufs)?;
+        clock.readback_s += t.elapsed().as_secs_f64();
+        progress.start(
+            &format!("vulkan {}", spec.sensors[pv.sensor].name),
+            (n_views * pixels) as u64 * pv.spp as u64,
+        );
+        self.trace_range(
+            p,
+            bufs,
+            &image_launch(pass, batch.start),
+            1,
+            n_views as u32,
+            0,
+            pv.spp,
+            &mut acc,
+            &mut counts,
+            progress,
+            clock,
+        )?;
+        progress.finish();
+        batch
+            .enumerate()
+            .map(|(z, vi)| {
+                let acc = acc[z * block..(z + 1) * block].to_vec();
+                let counts = counts[z * pixels..(z + 1) * pixels].to_vec();
+                self.finish_image(p, bufs, pass, spec, vi, acc, counts, progress, clock)
+            })
+            .collect()
+    }
+
+    /// Image view `vi` from the sums `acc` and counts of its first round: more rounds, the
+    /// view alone, while its target asks for more samples.
+    #[allow(clippy::too_many_arguments)]
+    fn finish_image(
         &self,
         p: &RtPipeline,
         bufs: &ImageBuffers<'_>,
         pass: &Pass,
         spec: &RenderSpec,
         vi: usize,
+        mut acc: Vec<f64>,
+        mut counts: Vec<u32>,
         progress: &dyn Progress,
         clock: &mut Clock,
     ) -> Result<ViewImage> {
@@ -410,44 +508,9 @@ impl VulkanRenderer {
         let n = pass.n_bands;
         let (w, h) = (pv.grid.width, pv.grid.height);
         let pixels = w as usize * h as usize;
-        let base = GpuLaunch {
-            grid_x: pv.grid.x,
-            grid_y: pv.grid.y,
-            to_sensor: pv.to_sensor.to_array(),
-            z_ref: pv.grid.z_ref,
-            width: w,
-            height: h,
-            stream: pv.stream,
-            view: vi as u32,
-            ..GpuLaunch::default()
-        };
         let sensor = &spec.sensors[pv.sensor];
-        let mut acc = vec![0.0f64; 2 * n * pixels];
-        let mut counts = vec![0u32; pixels];
-        let t = Instant::now();
-        self.clear(bufs)?;
-        clock.readback_s += t.elapsed().as_secs_f64();
-        let mut done = 0u32;
-        let mut total = pv.spp;
+        let mut done = pv.spp;
         loop {
-            progress.start(
-                &format!("vulkan {}", sensor.name),
-                pixels as u64 * (total - done) as u64,
-            );
-            self.trace_range(
-                p,
-                bufs,
-                &base,
-                1,
-                done,
-                total,
-                &mut acc,
-                &mut counts,
-                progress,
-                clock,
-            )?;
-            progress.finish();
-            done = total;
             let t = Instant::now();
             let fisheye = matches!(pv.camera, PassCamera::Fisheye(_));
             let nodata: Vec<bool> = counts
@@ -473,20 +536,38 @@ impl VulkanRenderer {
                 BandImage::from_sums(&g, &g, done, &nodata)
             });
             clock.readback_s += t.elapsed().as_secs_f64();
-            if let Some(next) = rounds::next_round(pass, pv, &bands, done) {
-                total = next;
-                continue;
-            }
-            return Ok(ViewImage {
-                sensor: sensor.name.clone(),
-                view: sensor.views[pv.view].clone(),
-                width: w,
-                height: h,
-                spp: done,
-                bands,
-                nodata: nodata.iter().filter(|&&f| f).count() as u64,
-                gap,
-            });
+            let Some(total) = rounds::next_round(pass, pv, &bands, done) else {
+                return Ok(ViewImage {
+                    sensor: sensor.name.clone(),
+                    view: sensor.views[pv.view].clone(),
+                    width: w,
+                    height: h,
+                    spp: done,
+                    bands,
+                    nodata: nodata.iter().filter(|&&f| f).count() as u64,
+                    gap,
+                });
+            };
+            // The device sums are zero after the last flush.
+            progress.start(
+                &format!("vulkan {}", sensor.name),
+                pixels as u64 * (total - done) as u64,
+            );
+            self.trace_range(
+                p,
+                bufs,
+                &image_launch(pass, vi),
+                1,
+                1,
+                done,
+                total,
+                &mut acc,
+                &mut counts,
+                progress,
+                clock,
+            )?;
+            progress.finish();
+            done = total;
         }
     }
 
@@ -511,7 +592,6 @@ impl VulkanRenderer {
         let base = GpuLaunch {
             grid_x: pv0.grid.x,
             grid_y: pv0.grid.y,
-            to_sensor: [0.0, 0.0, 1.0],
             z_ref: pv0.grid.z_ref,
             width: pv0.grid.width,
             height: pv0.grid.height,
@@ -539,6 +619,7 @@ impl VulkanRenderer {
                 bufs,
                 &base,
                 cost,
+                1,
                 done,
                 total,
                 &mut acc,
@@ -589,6 +670,7 @@ impl VulkanRenderer {
         bufs: &ImageBuffers<'_>,
         base: &GpuLaunch,
         cost: u64,
+        views: u32,
         s_begin: u32,
         s_end: u32,
         acc: &mut [f64],
@@ -597,12 +679,13 @@ impl VulkanRenderer {
         clock: &mut Clock,
     ) -> Result<()> {
         let (w, h) = (base.width, base.height);
-        let pixels = w as u64 * h as u64;
+        let row_paths = w as u64 * views as u64;
+        let pixels = row_paths * h as u64;
         let budget = (self.paths_per_launch / cost.max(1)).max(1);
         let per_pixel = (budget / pixels).max(1);
         let k = per_pixel.min(FLUSH_SAMPLES as u64) as u32;
-        let max_rows = (budget / w as u64)
-            .min(self.ctx.limits.max_dispatch / w as u64)
+        let max_rows = (budget / row_paths)
+            .min(self.ctx.limits.max_dispatch / row_paths)
             .max(1);
         let rows = if k == 1 {
             max_rows.min(h as u64) as u32
@@ -623,10 +706,10 @@ impl VulkanRenderer {
                     ..*base
                 };
                 let t = Instant::now();
-                self.launch(p, &launch, w, nrows)?;
+                self.launch(p, &launch, w, nrows, views)?;
                 clock.trace_s += t.elapsed().as_secs_f64();
                 clock.launches += 1;
-                progress.advance(w as u64 * nrows as u64 * kk as u64);
+                progress.advance(row_paths * nrows as u64 * kk as u64);
                 row0 += nrows;
             }
             s0 += kk;
@@ -662,8 +745,15 @@ impl VulkanRenderer {
         })
     }
 
-    /// One launch of `width` × `rows` invocations.
-    fn launch(&self, p: &RtPipeline, launch: &GpuLaunch, width: u32, rows: u32) -> Result<()> {
+    /// One launch of `width` × `rows` × `views` invocations.
+    fn launch(
+        &self,
+        p: &RtPipeline,
+        launch: &GpuLaunch,
+        width: u32,
+        rows: u32,
+        views: u32,
+    ) -> Result<()> {
         if fault("device_lost") {
             return Err(Error::DeviceLost(
                 "trace (injected by SYLVA_VK_FAULT=device_lost)",
@@ -700,9 +790,9 @@ impl VulkanRenderer {
                     0,
                     bytemuck::bytes_of(launch),
                 );
-                self.ctx
-                    .rt
-                    .cmd_trace_rays(cmd, &p.raygen, &p.miss, &p.hit, &callable, width, rows, 1);
+                self.ctx.rt.cmd_trace_rays(
+                    cmd, &p.raygen, &p.miss, &p.hit, &callable, width, rows, views,
+                );
             }
         })
     }
@@ -800,17 +890,24 @@ struct Clock {
     rays: u64,
 }
 
-/// The pass's views in render order, grouped: each image view alone, the consecutive
-/// directions of one directional-BRF sensor together (they share their samples).
+/// The pass's views in render order, grouped: the consecutive directions of one
+/// directional-BRF sensor (they share their samples), and the consecutive views of one image
+/// sensor of one kind on one grid, with consecutive streams and the same first-round spp
+/// (they can share launches, [`VulkanRenderer::set_max_views_per_launch`]).
 fn view_groups(pass: &Pass) -> Vec<std::ops::Range<usize>> {
     let mut groups: Vec<std::ops::Range<usize>> = Vec::new();
     for (i, pv) in pass.views.iter().enumerate() {
         if let Some(last) = groups.last_mut() {
-            let prev = &pass.views[last.start];
-            if pv.camera == PassCamera::Brf
-                && prev.camera == PassCamera::Brf
-                && prev.sensor == pv.sensor
-            {
+            let first = &pass.views[last.start];
+            let together = if pv.camera == PassCamera::Brf {
+                first.camera == PassCamera::Brf
+            } else {
+                std::mem::discriminant(&pv.camera) == std::mem::discriminant(&first.camera)
+                    && pv.grid == first.grid
+                    && pv.spp == first.spp
+                    && u64::from(pv.stream) == u64::from(first.stream) + (i - last.start) as u64
+            };
+            if together && first.sensor == pv.sensor {
                 last.end = i + 1;
                 continue;
             }
@@ -818,6 +915,22 @@ fn view_groups(pass: &Pass) -> Vec<std::ops::Range<usize>> {
         groups.push(i..i + 1);
     }
     groups
+}
+
+/// The launch constants of image view `vi` (its first launch; a launch of several views takes
+/// the first one's).
+fn image_launch(pass: &Pass, vi: usize) -> GpuLaunch {
+    let pv = &pass.views[vi];
+    GpuLaunch {
+        grid_x: pv.grid.x,
+        grid_y: pv.grid.y,
+        z_ref: pv.grid.z_ref,
+        width: pv.grid.width,
+        height: pv.grid.height,
+        stream: pv.stream,
+        view: vi as u32,
+        ..GpuLaunch::default()
+    }
 }
 
 /// One [`GpuCamera`] per pass view and the direction buffer (every view's `to_sensor`, so that

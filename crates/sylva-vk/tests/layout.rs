@@ -101,7 +101,6 @@ fn layout_glsl_matches_sylva_optics_gpu() {
         &[
             ("grid_x", offset_of!(GpuLaunch, grid_x)),
             ("grid_y", offset_of!(GpuLaunch, grid_y)),
-            ("to_sensor", offset_of!(GpuLaunch, to_sensor)),
             ("z_ref", offset_of!(GpuLaunch, z_ref)),
             ("width", offset_of!(GpuLaunch, width)),
             ("height", offset_of!(GpuLaunch, height)),
@@ -110,7 +109,6 @@ fn layout_glsl_matches_sylva_optics_gpu() {
             ("sample0", offset_of!(GpuLaunch, sample0)),
             ("samples", offset_of!(GpuLaunch, samples)),
             ("view", offset_of!(GpuLaunch, view)),
-            ("_pad", offset_of!(GpuLaunch, _pad)),
         ],
     );
     check(

@@ -4,7 +4,7 @@ mod common;
 
 use common::*;
 use std::sync::atomic::{AtomicU64, Ordering};
-use sylva_render::{NoProgress, Progress, Renderer};
+use sylva_render::{NoProgress, Progress, Renderer, StderrTarget, View};
 use sylva_scene::{Boundary, Instance, Mesh, Scene};
 
 fn sheet_scene() -> Scene {
@@ -93,6 +93,88 @@ fn launch_splitting_changes_nothing_but_rounding() {
     }
     assert_eq!(big.rays, small.rays);
     assert!(a.stderr.iter().any(|&s| s > 0.0));
+}
+
+/// The views of one image sensor traced together in one launch give the same images, bit for
+/// bit, as one launch per view, also where a target adds rounds (those trace each view alone):
+/// their random streams do not depend on the batching.
+#[test]
+fn views_in_one_launch_are_the_same_as_one_launch_each() {
+    let Some(mut r) = renderer() else { return };
+    let scene = sheet_scene();
+    let mut plane = ortho_sensor(1.25, 0.0, 0.0, 6);
+    plane.name = "plane".into();
+    plane.views = [-60.0, -30.0, 0.0, 30.0, 60.0]
+        .iter()
+        .map(|&z: &f64| View {
+            label: format!("vz{z:+}"),
+            zenith_deg: z.abs(),
+            azimuth_deg: if z < 0.0 { 180.0 } else { 0.0 },
+            signed_zenith_deg: Some(z),
+        })
+        .collect();
+    let mut targeted = plane.clone();
+    targeted.name = "targeted".into();
+    targeted.spp = 2;
+    targeted.stderr_target = Some(StderrTarget {
+        brf: Some(1e-9),
+        bt_k: None,
+        per_pixel: false,
+        max_spp: 5,
+    });
+    let mut spec = spec(vec![reflective("red", 0.7)], (30.0, 0.0), plane, 4);
+    spec.sensors.push(targeted);
+    r.set_paths_per_launch(1 << 14);
+
+    let count = Count::default();
+    let together = r.render(&scene, &spec, &count).expect("render");
+    let launches_together = r.last_stats().expect("stats").launches;
+    // 64 pixels × (5 views × 6 spp + 5 views × 5 spp).
+    assert_eq!(count.done.load(Ordering::Relaxed), 64 * 5 * (6 + 5));
+    assert_eq!(count.started.load(Ordering::Relaxed), 64 * 5 * (6 + 5));
+    r.set_max_views_per_launch(1);
+    let apart = r.render(&scene, &spec, &NoProgress).expect("render");
+    let launches_apart = r.last_stats().expect("stats").launches;
+    // One launch for the plane's 5 views and one for the targeted sensor's first round, then
+    // one per view and round (2 → 4 → 5 spp would be two more rounds: see next_round); apart,
+    // each view's first round is its own launch.
+    assert_eq!(
+        launches_apart - launches_together,
+        2 * 4,
+        "{launches_apart} {launches_together}"
+    );
+    assert_eq!(together.views.len(), 10);
+    assert_eq!(together.rays, apart.rays);
+    for (a, b) in together.views.iter().zip(&apart.views) {
+        assert_eq!(
+            (&a.sensor, &a.view.label, a.spp),
+            (&b.sensor, &b.view.label, b.spp)
+        );
+        assert_eq!(a.nodata, b.nodata);
+        assert_eq!(
+            a.bands[0].mean, b.bands[0].mean,
+            "{} {}",
+            a.sensor, a.view.label
+        );
+        assert_eq!(
+            a.bands[0].stderr, b.bands[0].stderr,
+            "{} {}",
+            a.sensor, a.view.label
+        );
+    }
+    assert!(together
+        .views
+        .iter()
+        .all(|v| v.sensor != "targeted" || v.spp == 5));
+    // The views differ from one another (each has its own direction and stream).
+    assert_ne!(
+        together.views[0].bands[0].mean,
+        together.views[4].bands[0].mean
+    );
+    assert_ne!(
+        together.views[1].bands[0].mean,
+        together.views[3].bands[0].mean
+    );
 }
 
 #[test]
