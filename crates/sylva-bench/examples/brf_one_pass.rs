@@ -92,7 +92,17 @@ fn main() -> Result<(), Box<dyn Error>> {
     let band_names: Vec<String> = spec.bands.iter().map(|b| b.name.clone()).collect();
 
     let mut renderer: Box<dyn Renderer> = if backend == "vulkan" {
-        Box::new(VulkanRenderer::new(DeviceSelector::Auto)?)
+        let mut vk = VulkanRenderer::new(DeviceSelector::Auto)?;
+        // The images as before views shared launches, for the record.
+        vk.set_max_views_per_launch(1);
+        let apart = vk.render(&scene, &spec, &NoProgress)?;
+        println!(
+            "orthographic, one launch per view: trace {:.2} s, {} launches",
+            trace_seconds(&apart),
+            vk.last_stats().map_or(0, |s| s.launches)
+        );
+        vk.set_max_views_per_launch(u32::MAX);
+        Box::new(vk)
     } else {
         let threads: Option<usize> = args.get(3).map(|s| s.parse()).transpose()?;
         Box::new(CpuRenderer::new(threads))
