@@ -228,12 +228,15 @@ pub fn load(path: &Path) -> Result<Experiment> {
     let text = match String::from_utf8(bytes) {
         Ok(t) => t,
         Err(e) => {
+            // Where the first byte that is not UTF-8 sits (1-based line and byte column).
+            let good = &e.as_bytes()[..e.utf8_error().valid_up_to()];
+            let line_start = good.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
             return Err(Error::Invalid(Diagnostics(vec![Diagnostic {
                 file: path.to_path_buf(),
-                line: 0,
-                column: 0,
+                line: 1 + good.iter().filter(|&&b| b == b'\n').count(),
+                column: 1 + good.len() - line_start,
                 path: String::new(),
-                message: format!("not UTF-8 text: {e}"),
+                message: format!("not UTF-8 text: {}", e.utf8_error()),
             }])))
         }
     };
