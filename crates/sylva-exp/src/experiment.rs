@@ -237,7 +237,7 @@ pub fn load(path: &Path) -> Result<Experiment> {
                 column: 1 + good.len() - line_start,
                 path: String::new(),
                 message: format!("not UTF-8 text: {}", e.utf8_error()),
-            }])))
+            }])));
         }
     };
     from_str(&text, path)
