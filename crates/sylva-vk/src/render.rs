@@ -389,29 +389,26 @@ impl VulkanRenderer {
             rays: &rays,
             readback: &readback,
         };
-        let mut clock = Clock::default();
+        let mut trace = Trace {
+            r: self,
+            p: pipeline,
+            bufs,
+            pass: &pass,
+            spec,
+            progress,
+            clock: Clock::default(),
+        };
         let mut views = Vec::with_capacity(pass.views.len());
         for (g, &batch) in groups.iter().zip(&batches) {
-            let pv = &pass.views[g.start];
-            if pv.camera == PassCamera::Brf {
-                views.extend(self.render_brf(
-                    pipeline,
-                    &bufs,
-                    &pass,
-                    spec,
-                    g.clone(),
-                    progress,
-                    &mut clock,
-                )?);
+            if pass.views[g.start].camera == PassCamera::Brf {
+                views.extend(trace.render_brf(g.clone())?);
             } else {
                 for start in g.clone().step_by(batch) {
-                    let batch = start..(start + batch).min(g.end);
-                    views.extend(self.render_images(
-                        pipeline, &bufs, &pass, spec, batch, progress, &mut clock,
-                    )?);
+                    views.extend(trace.render_images(start..(start + batch).min(g.end))?);
                 }
             }
         }
+        let clock = trace.clock;
         timings.push(Timing {
             stage: "trace".into(),
             seconds: clock.trace_s,
@@ -435,293 +432,6 @@ impl VulkanRenderer {
             timings,
             rays: clock.rays,
         })
-    }
-
-    /// Renders the image views `batch` of the pass (consecutive views of one orthographic,
-    /// pinhole or fisheye sensor on one grid): their first round together, each launch tracing
-    /// every view of the batch, then each view on its own in rounds while its target asks for
-    /// more samples.
-    #[allow(clippy::too_many_arguments)]
-    fn render_images(
-        &self,
-        p: &RtPipeline,
-        bufs: &ImageBuffers<'_>,
-        pass: &Pass,
-        spec: &RenderSpec,
-        batch: std::ops::Range<usize>,
-        progress: &dyn Progress,
-        clock: &mut Clock,
-    ) -> Result<Vec<ViewImage>> {
-        let pv = &pass.views[batch.start];
-        let pixels = pv.grid.width as usize * pv.grid.height as usize;
-        let block = 2 * pass.n_bands * pixels;
-        let n_views = batch.len();
-        let mut acc = vec![0.0f64; n_views * block];
-        let mut counts = vec![0u32; n_views * pixels];
-        let t = Instant::now();
-        self.clear(bufs)?;
-        clock.readback_s += t.elapsed().as_secs_f64();
-        progress.start(
-            &format!("vulkan {}", spec.sensors[pv.sensor].name),
-            (n_views * pixels) as u64 * pv.spp as u64,
-        );
-        self.trace_range(
-            p,
-            bufs,
-            &image_launch(pass, batch.start),
-            1,
-            n_views as u32,
-            0,
-            pv.spp,
-            &mut acc,
-            &mut counts,
-            progress,
-            clock,
-        )?;
-        progress.finish();
-        batch
-            .enumerate()
-            .map(|(z, vi)| {
-                let acc = acc[z * block..(z + 1) * block].to_vec();
-                let counts = counts[z * pixels..(z + 1) * pixels].to_vec();
-                self.finish_image(p, bufs, pass, spec, vi, acc, counts, progress, clock)
-            })
-            .collect()
-    }
-
-    /// Image view `vi` from the sums `acc` and counts of its first round: more rounds, the
-    /// view alone, while its target asks for more samples.
-    #[allow(clippy::too_many_arguments)]
-    fn finish_image(
-        &self,
-        p: &RtPipeline,
-        bufs: &ImageBuffers<'_>,
-        pass: &Pass,
-        spec: &RenderSpec,
-        vi: usize,
-        mut acc: Vec<f64>,
-        mut counts: Vec<u32>,
-        progress: &dyn Progress,
-        clock: &mut Clock,
-    ) -> Result<ViewImage> {
-        let pv = &pass.views[vi];
-        let n = pass.n_bands;
-        let (w, h) = (pv.grid.width, pv.grid.height);
-        let pixels = w as usize * h as usize;
-        let sensor = &spec.sensors[pv.sensor];
-        let mut done = pv.spp;
-        loop {
-            let t = Instant::now();
-            let fisheye = matches!(pv.camera, PassCamera::Fisheye(_));
-            let nodata: Vec<bool> = counts
-                .iter()
-                .map(|&c| if fisheye { c == COUNT_OUTSIDE } else { c > 0 })
-                .collect();
-            let bands: Vec<BandImage> = (0..n)
-                .map(|b| {
-                    BandImage::from_sums(
-                        &acc[2 * b * pixels..(2 * b + 1) * pixels],
-                        &acc[(2 * b + 1) * pixels..(2 * b + 2) * pixels],
-                        done,
-                        &nodata,
-                    )
-                })
-                .collect();
-            let gap = fisheye.then(|| {
-                // A gap indicator's square is itself.
-                let g: Vec<f64> = counts
-                    .iter()
-                    .map(|&c| if c == COUNT_OUTSIDE { 0.0 } else { c as f64 })
-                    .collect();
-                BandImage::from_sums(&g, &g, done, &nodata)
-            });
-            clock.readback_s += t.elapsed().as_secs_f64();
-            let Some(total) = rounds::next_round(pass, pv, &bands, done) else {
-                return Ok(ViewImage {
-                    sensor: sensor.name.clone(),
-                    view: sensor.views[pv.view].clone(),
-                    width: w,
-                    height: h,
-                    spp: done,
-                    bands,
-                    nodata: nodata.iter().filter(|&&f| f).count() as u64,
-                    gap,
-                });
-            };
-            // The device sums are zero after the last flush.
-            progress.start(
-                &format!("vulkan {}", sensor.name),
-                pixels as u64 * (total - done) as u64,
-            );
-            self.trace_range(
-                p,
-                bufs,
-                &image_launch(pass, vi),
-                1,
-                1,
-                done,
-                total,
-                &mut acc,
-                &mut counts,
-                progress,
-                clock,
-            )?;
-            progress.finish();
-            done = total;
-        }
-    }
-
-    /// Renders the directions `group` of one directional-BRF sensor from one set of shared
-    /// samples: 1 × 1 images of each direction's cell-mean radiance (BRF = π · mean) and its
-    /// standard error, in rounds while any direction's target asks for more samples.
-    #[allow(clippy::too_many_arguments)]
-    fn render_brf(
-        &self,
-        p: &RtPipeline,
-        bufs: &ImageBuffers<'_>,
-        pass: &Pass,
-        spec: &RenderSpec,
-        group: std::ops::Range<usize>,
-        progress: &dyn Progress,
-        clock: &mut Clock,
-    ) -> Result<Vec<ViewImage>> {
-        let pv0 = &pass.views[group.start];
-        let n = pass.n_bands;
-        let k_dirs = group.len();
-        let cells = pv0.grid.width as usize * pv0.grid.height as usize;
-        let base = GpuLaunch {
-            grid_x: pv0.grid.x,
-            grid_y: pv0.grid.y,
-            z_ref: pv0.grid.z_ref,
-            width: pv0.grid.width,
-            height: pv0.grid.height,
-            stream: pv0.stream,
-            view: group.start as u32,
-            ..GpuLaunch::default()
-        };
-        let sensor = &spec.sensors[pv0.sensor];
-        let mut acc = vec![0.0f64; k_dirs * moments(n) * cells];
-        let t = Instant::now();
-        self.clear(bufs)?;
-        clock.readback_s += t.elapsed().as_secs_f64();
-        // A sample traces a primary ray, up to one (cheaper, any-hit) shadow ray per direction
-        // and one or two image-like paths: launches are shortened by about that ratio.
-        let cost = 1 + k_dirs as u64 / 2;
-        let mut done = 0u32;
-        let mut total = pv0.spp;
-        loop {
-            progress.start(
-                &format!("vulkan {}", sensor.name),
-                cells as u64 * (total - done) as u64,
-            );
-            self.trace_range(
-                p,
-                bufs,
-                &base,
-                cost,
-                1,
-                done,
-                total,
-                &mut acc,
-                &mut [],
-                progress,
-                clock,
-            )?;
-            progress.finish();
-            done = total;
-            let m = moments(n);
-            let images: Vec<Vec<BandImage>> = (0..k_dirs)
-                .map(|k| direction_bands(n, cells, done, |c, q| acc[(k * m + q) * cells + c]))
-                .collect();
-            let next = group
-                .clone()
-                .zip(&images)
-                .filter_map(|(vi, bands)| rounds::next_round(pass, &pass.views[vi], bands, done))
-                .max();
-            if let Some(next) = next {
-                total = next;
-                continue;
-            }
-            return Ok(group
-                .zip(images)
-                .map(|(vi, bands)| ViewImage {
-                    sensor: sensor.name.clone(),
-                    view: sensor.views[pass.views[vi].view].clone(),
-                    width: 1,
-                    height: 1,
-                    spp: done,
-                    bands,
-                    nodata: 0,
-                    gap: None,
-                })
-                .collect());
-        }
-    }
-
-    /// Traces samples `[s_begin, s_end)` over the `base.width` × `base.height` invocations of
-    /// `base` in launches of at most [`VulkanRenderer::paths_per_launch`] / `cost` paths (rows
-    /// of the grid, blocks of samples), folding the device sums into `acc` (the first
-    /// `acc.len()` floats of the sum buffer) and the per-pixel counts into `counts` (none for a
-    /// directional-BRF sensor) at least every [`FLUSH_SAMPLES`] samples and at the end.
-    #[allow(clippy::too_many_arguments)]
-    fn trace_range(
-        &self,
-        p: &RtPipeline,
-        bufs: &ImageBuffers<'_>,
-        base: &GpuLaunch,
-        cost: u64,
-        views: u32,
-        s_begin: u32,
-        s_end: u32,
-        acc: &mut [f64],
-        counts: &mut [u32],
-        progress: &dyn Progress,
-        clock: &mut Clock,
-    ) -> Result<()> {
-        let (w, h) = (base.width, base.height);
-        let row_paths = w as u64 * views as u64;
-        let pixels = row_paths * h as u64;
-        let budget = (self.paths_per_launch / cost.max(1)).max(1);
-        let per_pixel = (budget / pixels).max(1);
-        let k = per_pixel.min(FLUSH_SAMPLES as u64) as u32;
-        let max_rows = (budget / row_paths)
-            .min(self.ctx.limits.max_dispatch / row_paths)
-            .max(1);
-        let rows = if k == 1 {
-            max_rows.min(h as u64) as u32
-        } else {
-            h
-        };
-        let mut in_buffer = 0u32;
-        let mut s0 = s_begin;
-        while s0 < s_end {
-            let kk = k.min(s_end - s0);
-            let mut row0 = 0u32;
-            while row0 < h {
-                let nrows = rows.min(h - row0);
-                let launch = GpuLaunch {
-                    row0,
-                    sample0: s0,
-                    samples: kk,
-                    ..*base
-                };
-                let t = Instant::now();
-                self.launch(p, &launch, w, nrows, views)?;
-                clock.trace_s += t.elapsed().as_secs_f64();
-                clock.launches += 1;
-                progress.advance(row_paths * nrows as u64 * kk as u64);
-                row0 += nrows;
-            }
-            s0 += kk;
-            in_buffer += kk;
-            if s0 == s_end || in_buffer + k > FLUSH_SAMPLES {
-                let t = Instant::now();
-                clock.rays += self.flush(bufs, acc, counts)?;
-                clock.readback_s += t.elapsed().as_secs_f64();
-                in_buffer = 0;
-            }
-        }
-        Ok(())
     }
 
     /// Zeroes the sums, the ray counters and the per-pixel counts.
@@ -870,6 +580,256 @@ impl VulkanRenderer {
             };
         }
         Ok(counted)
+    }
+}
+
+/// One render's tracing: the renderer, its pipeline and buffers, what is rendered, and what
+/// the launches add up to.
+struct Trace<'a> {
+    r: &'a VulkanRenderer,
+    p: &'a RtPipeline,
+    bufs: ImageBuffers<'a>,
+    pass: &'a Pass,
+    spec: &'a RenderSpec,
+    progress: &'a dyn Progress,
+    clock: Clock,
+}
+
+impl Trace<'_> {
+    /// Renders the image views `batch` of the pass (consecutive views of one orthographic,
+    /// pinhole or fisheye sensor on one grid): their first round together, each launch tracing
+    /// every view of the batch, then each view on its own in rounds while its target asks for
+    /// more samples.
+    fn render_images(&mut self, batch: std::ops::Range<usize>) -> Result<Vec<ViewImage>> {
+        let (pass, spec) = (self.pass, self.spec);
+        let pv = &pass.views[batch.start];
+        let pixels = pv.grid.width as usize * pv.grid.height as usize;
+        let block = 2 * pass.n_bands * pixels;
+        let n_views = batch.len();
+        let mut acc = vec![0.0f64; n_views * block];
+        let mut counts = vec![0u32; n_views * pixels];
+        let t = Instant::now();
+        self.r.clear(&self.bufs)?;
+        self.clock.readback_s += t.elapsed().as_secs_f64();
+        self.progress.start(
+            &format!("vulkan {}", spec.sensors[pv.sensor].name),
+            (n_views * pixels) as u64 * pv.spp as u64,
+        );
+        self.trace_range(
+            &image_launch(pass, batch.start),
+            1,
+            n_views as u32,
+            0..pv.spp,
+            &mut acc,
+            &mut counts,
+        )?;
+        self.progress.finish();
+        batch
+            .enumerate()
+            .map(|(z, vi)| {
+                let acc = acc[z * block..(z + 1) * block].to_vec();
+                let counts = counts[z * pixels..(z + 1) * pixels].to_vec();
+                self.finish_image(vi, acc, counts)
+            })
+            .collect()
+    }
+
+    /// Image view `vi` from the sums `acc` and counts of its first round: more rounds, the
+    /// view alone, while its target asks for more samples.
+    fn finish_image(
+        &mut self,
+        vi: usize,
+        mut acc: Vec<f64>,
+        mut counts: Vec<u32>,
+    ) -> Result<ViewImage> {
+        let (pass, spec) = (self.pass, self.spec);
+        let pv = &pass.views[vi];
+        let n = pass.n_bands;
+        let (w, h) = (pv.grid.width, pv.grid.height);
+        let pixels = w as usize * h as usize;
+        let sensor = &spec.sensors[pv.sensor];
+        let mut done = pv.spp;
+        loop {
+            let t = Instant::now();
+            let fisheye = matches!(pv.camera, PassCamera::Fisheye(_));
+            let nodata: Vec<bool> = counts
+                .iter()
+                .map(|&c| if fisheye { c == COUNT_OUTSIDE } else { c > 0 })
+                .collect();
+            let bands: Vec<BandImage> = (0..n)
+                .map(|b| {
+                    BandImage::from_sums(
+                        &acc[2 * b * pixels..(2 * b + 1) * pixels],
+                        &acc[(2 * b + 1) * pixels..(2 * b + 2) * pixels],
+                        done,
+                        &nodata,
+                    )
+                })
+                .collect();
+            let gap = fisheye.then(|| {
+                // A gap indicator's square is itself.
+                let g: Vec<f64> = counts
+                    .iter()
+                    .map(|&c| if c == COUNT_OUTSIDE { 0.0 } else { c as f64 })
+                    .collect();
+                BandImage::from_sums(&g, &g, done, &nodata)
+            });
+            self.clock.readback_s += t.elapsed().as_secs_f64();
+            let Some(total) = rounds::next_round(pass, pv, &bands, done) else {
+                return Ok(ViewImage {
+                    sensor: sensor.name.clone(),
+                    view: sensor.views[pv.view].clone(),
+                    width: w,
+                    height: h,
+                    spp: done,
+                    bands,
+                    nodata: nodata.iter().filter(|&&f| f).count() as u64,
+                    gap,
+                });
+            };
+            // The device sums are zero after the last flush.
+            self.progress.start(
+                &format!("vulkan {}", sensor.name),
+                pixels as u64 * (total - done) as u64,
+            );
+            self.trace_range(
+                &image_launch(pass, vi),
+                1,
+                1,
+                done..total,
+                &mut acc,
+                &mut counts,
+            )?;
+            self.progress.finish();
+            done = total;
+        }
+    }
+
+    /// Renders the directions `group` of one directional-BRF sensor from one set of shared
+    /// samples: 1 × 1 images of each direction's cell-mean radiance (BRF = π · mean) and its
+    /// standard error, in rounds while any direction's target asks for more samples.
+    fn render_brf(&mut self, group: std::ops::Range<usize>) -> Result<Vec<ViewImage>> {
+        let (pass, spec) = (self.pass, self.spec);
+        let pv0 = &pass.views[group.start];
+        let n = pass.n_bands;
+        let k_dirs = group.len();
+        let cells = pv0.grid.width as usize * pv0.grid.height as usize;
+        let base = GpuLaunch {
+            grid_x: pv0.grid.x,
+            grid_y: pv0.grid.y,
+            z_ref: pv0.grid.z_ref,
+            width: pv0.grid.width,
+            height: pv0.grid.height,
+            stream: pv0.stream,
+            view: group.start as u32,
+            ..GpuLaunch::default()
+        };
+        let sensor = &spec.sensors[pv0.sensor];
+        let mut acc = vec![0.0f64; k_dirs * moments(n) * cells];
+        let t = Instant::now();
+        self.r.clear(&self.bufs)?;
+        self.clock.readback_s += t.elapsed().as_secs_f64();
+        // A sample traces a primary ray, up to one (cheaper, any-hit) shadow ray per direction
+        // and one or two image-like paths: launches are shortened by about that ratio.
+        let cost = 1 + k_dirs as u64 / 2;
+        let mut done = 0u32;
+        let mut total = pv0.spp;
+        loop {
+            self.progress.start(
+                &format!("vulkan {}", sensor.name),
+                cells as u64 * (total - done) as u64,
+            );
+            self.trace_range(&base, cost, 1, done..total, &mut acc, &mut [])?;
+            self.progress.finish();
+            done = total;
+            let m = moments(n);
+            let images: Vec<Vec<BandImage>> = (0..k_dirs)
+                .map(|k| direction_bands(n, cells, done, |c, q| acc[(k * m + q) * cells + c]))
+                .collect();
+            let next = group
+                .clone()
+                .zip(&images)
+                .filter_map(|(vi, bands)| rounds::next_round(pass, &pass.views[vi], bands, done))
+                .max();
+            if let Some(next) = next {
+                total = next;
+                continue;
+            }
+            return Ok(group
+                .zip(images)
+                .map(|(vi, bands)| ViewImage {
+                    sensor: sensor.name.clone(),
+                    view: sensor.views[pass.views[vi].view].clone(),
+                    width: 1,
+                    height: 1,
+                    spp: done,
+                    bands,
+                    nodata: 0,
+                    gap: None,
+                })
+                .collect());
+        }
+    }
+
+    /// Traces `samples` over the `base.width` × `base.height` invocations of
+    /// `base` in launches of at most [`VulkanRenderer::paths_per_launch`] / `cost` paths (rows
+    /// of the grid, blocks of samples), folding the device sums into `acc` (the first
+    /// `acc.len()` floats of the sum buffer) and the per-pixel counts into `counts` (none for a
+    /// directional-BRF sensor) at least every [`FLUSH_SAMPLES`] samples and at the end.
+    fn trace_range(
+        &mut self,
+        base: &GpuLaunch,
+        cost: u64,
+        views: u32,
+        samples: std::ops::Range<u32>,
+        acc: &mut [f64],
+        counts: &mut [u32],
+    ) -> Result<()> {
+        let (s_begin, s_end) = (samples.start, samples.end);
+        let (w, h) = (base.width, base.height);
+        let row_paths = w as u64 * views as u64;
+        let pixels = row_paths * h as u64;
+        let budget = (self.r.paths_per_launch / cost.max(1)).max(1);
+        let per_pixel = (budget / pixels).max(1);
+        let k = per_pixel.min(FLUSH_SAMPLES as u64) as u32;
+        let max_rows = (budget / row_paths)
+            .min(self.r.ctx.limits.max_dispatch / row_paths)
+            .max(1);
+        let rows = if k == 1 {
+            max_rows.min(h as u64) as u32
+        } else {
+            h
+        };
+        let mut in_buffer = 0u32;
+        let mut s0 = s_begin;
+        while s0 < s_end {
+            let kk = k.min(s_end - s0);
+            let mut row0 = 0u32;
+            while row0 < h {
+                let nrows = rows.min(h - row0);
+                let launch = GpuLaunch {
+                    row0,
+                    sample0: s0,
+                    samples: kk,
+                    ..*base
+                };
+                let t = Instant::now();
+                self.r.launch(self.p, &launch, w, nrows, views)?;
+                self.clock.trace_s += t.elapsed().as_secs_f64();
+                self.clock.launches += 1;
+                self.progress.advance(row_paths * nrows as u64 * kk as u64);
+                row0 += nrows;
+            }
+            s0 += kk;
+            in_buffer += kk;
+            if s0 == s_end || in_buffer + k > FLUSH_SAMPLES {
+                let t = Instant::now();
+                self.clock.rays += self.r.flush(&self.bufs, acc, counts)?;
+                self.clock.readback_s += t.elapsed().as_secs_f64();
+                in_buffer = 0;
+            }
+        }
+        Ok(())
     }
 }
 
