@@ -10,6 +10,7 @@ use crate::atomic::{remove_stale_temporaries, write_atomic};
 use crate::error::{Error, Result};
 use crate::experiment::Experiment;
 use crate::quicklook;
+use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -395,6 +396,84 @@ fn file_name(p: &Path) -> String {
         .unwrap_or_default()
 }
 
+/// One view's files, encoded: the EXR and the quick looks (path and bytes).
+struct EncodedView {
+    exr: (PathBuf, Vec<u8>),
+    /// The reflective quick look, when the bands give one.
+    reflective: Option<Vec<u8>>,
+    /// Each thermal band's quick look.
+    thermal: Vec<ThermalLook>,
+}
+
+/// A thermal band's encoded quick look.
+struct ThermalLook {
+    band: usize,
+    /// Brightness-temperature range of the colour map (K).
+    range: (f64, f64),
+    bytes: Vec<u8>,
+    path: PathBuf,
+}
+
+/// Encodes view `v` of sensor `sensor` (per-band products `prods`, thermal ranges `ranges`).
+fn encode_view(
+    out_dir: &Path,
+    sensor: &str,
+    v: &ViewImage,
+    prods: &[BandProducts],
+    ranges: &[Option<(f64, f64)>],
+    names: &[&str],
+    rgb: Option<[usize; 3]>,
+) -> Result<EncodedView> {
+    let stem = view_stem(sensor, &v.view.label);
+    let mut channels: Vec<(String, Vec<f32>)> = prods
+        .iter()
+        .flat_map(|p| p.channels.iter().cloned())
+        .collect();
+    if let Some(g) = &v.gap {
+        channels.push(("gap".into(), g.mean.clone()));
+        channels.push(("gap.stderr".into(), g.stderr.clone()));
+    }
+    let exr_path = out_dir.join(format!("{stem}.exr"));
+    let exr = encode_exr(v.width, v.height, &channels).map_err(|message| Error::Output {
+        path: exr_path.clone(),
+        message,
+    })?;
+    let png_err = |path: &Path| {
+        let path = path.to_path_buf();
+        move |message| Error::Output { path, message }
+    };
+    let mut thermal = Vec::new();
+    for (b, p) in prods.iter().enumerate() {
+        if let (Some(bt), Some(range)) = (&p.bt, ranges[b]) {
+            let path = out_dir.join(format!("{stem}.{}.png", names[b]));
+            let bytes =
+                quicklook::thermal_png(v.width, v.height, bt, range).map_err(png_err(&path))?;
+            thermal.push(ThermalLook {
+                band: b,
+                range,
+                bytes,
+                path,
+            });
+        }
+    }
+    let reflective = match rgb {
+        Some(ch) => {
+            let c = |i: usize| prods[ch[i]].brf.as_deref().expect("reflective band");
+            let path = out_dir.join(format!("{stem}.png"));
+            Some(
+                quicklook::reflective_png(v.width, v.height, [c(0), c(1), c(2)])
+                    .map_err(png_err(&path))?,
+            )
+        }
+        None => None,
+    };
+    Ok(EncodedView {
+        exr: (exr_path, exr),
+        reflective,
+        thermal,
+    })
+}
+
 /// Writes every output of `render` for `exp` into `out_dir` (created if needed): per view
 /// `STEM.exr` and `STEM.png` (plus `STEM.BAND.png` per thermal band), `summary.csv`, and
 /// `run.json` last. `scene_hash` is [`sylva_scene::Scene::content_hash`] of the rendered scene.
@@ -592,7 +671,7 @@ pub fn write_outputs(
         let fisheye = fisheye_of(&sensor.kind);
         // Per-pixel products of every view, then one thermal range per band over the sensor.
         let products: Vec<Vec<BandProducts>> = views
-            .iter()
+            .par_iter()
             .map(|v| {
                 v.bands
                     .iter()
@@ -613,47 +692,25 @@ pub fn write_outputs(
                 )
             })
             .collect();
+        // Every view's files, encoded in parallel (each file's bytes depend on its view only),
+        // then written one by one.
+        let encoded: Vec<EncodedView> = views
+            .par_iter()
+            .zip(&products)
+            .map(|(v, prods)| encode_view(out_dir, &sensor.name, v, prods, &ranges, &names, rgb))
+            .collect::<Result<_>>()?;
         let mut views_json = Vec::new();
         let first_row = summary.len();
-        for (v, prods) in views.iter().zip(&products) {
-            let stem = view_stem(&sensor.name, &v.view.label);
-            let mut channels: Vec<(String, Vec<f32>)> = prods
-                .iter()
-                .flat_map(|p| p.channels.iter().cloned())
-                .collect();
-            if let Some(g) = &v.gap {
-                channels.push(("gap".into(), g.mean.clone()));
-                channels.push(("gap.stderr".into(), g.stderr.clone()));
-            }
-            let exr_path = out_dir.join(format!("{stem}.exr"));
-            let bytes =
-                encode_exr(v.width, v.height, &channels).map_err(|message| Error::Output {
-                    path: exr_path.clone(),
-                    message,
-                })?;
-            write_atomic(&exr_path, &bytes)?;
+        for (v, enc) in views.iter().zip(encoded) {
+            let exr_path = enc.exr.0;
+            write_atomic(&exr_path, &enc.exr.1)?;
             files.push(exr_path.clone());
 
-            // Quick looks.
-            let png_err = |path: &Path| {
-                let path = path.to_path_buf();
-                move |message| Error::Output { path, message }
-            };
-            let mut thermal_pngs = Vec::new();
-            for (b, p) in prods.iter().enumerate() {
-                if let (Some(bt), Some(range)) = (&p.bt, ranges[b]) {
-                    let path = out_dir.join(format!("{stem}.{}.png", names[b]));
-                    let bytes = quicklook::thermal_png(v.width, v.height, bt, range)
-                        .map_err(png_err(&path))?;
-                    thermal_pngs.push((b, range, bytes, path));
-                }
-            }
-            let main_png = out_dir.join(format!("{stem}.png"));
-            match rgb {
-                Some(ch) => {
-                    let c = |i: usize| prods[ch[i]].brf.as_deref().expect("reflective band");
-                    let bytes = quicklook::reflective_png(v.width, v.height, [c(0), c(1), c(2)])
-                        .map_err(png_err(&main_png))?;
+            // Quick looks: the reflective one, or else the first thermal band's, as the main
+            // picture, and one per thermal band.
+            let main_png = out_dir.join(format!("{}.png", view_stem(&sensor.name, &v.view.label)));
+            match (rgb, enc.reflective) {
+                (Some(ch), Some(bytes)) => {
                     write_atomic(&main_png, &bytes)?;
                     let mut bands: Vec<String> = ch.iter().map(|&i| names[i].to_string()).collect();
                     bands.dedup();
@@ -667,17 +724,16 @@ pub fn write_outputs(
                         colour_map: None,
                     });
                 }
-                None => {
-                    // Only thermal bands: the main picture is the first thermal band's.
-                    if let Some((b, range, bytes, _)) = thermal_pngs.first() {
-                        write_atomic(&main_png, bytes)?;
+                _ => {
+                    if let Some(t) = enc.thermal.first() {
+                        write_atomic(&main_png, &t.bytes)?;
                         quicklooks.push(QuicklookJson {
                             file: file_name(&main_png),
                             kind: "thermal",
-                            bands: vec![names[*b].to_string()],
+                            bands: vec![names[t.band].to_string()],
                             brf_white: None,
                             gamma: None,
-                            range_k: Some([range.0, range.1]),
+                            range_k: Some([t.range.0, t.range.1]),
                             colour_map: Some("viridis"),
                         });
                     }
@@ -686,18 +742,18 @@ pub fn write_outputs(
             if main_png.exists() {
                 files.push(main_png);
             }
-            for (b, range, bytes, path) in thermal_pngs {
-                write_atomic(&path, &bytes)?;
+            for t in enc.thermal {
+                write_atomic(&t.path, &t.bytes)?;
                 quicklooks.push(QuicklookJson {
-                    file: file_name(&path),
+                    file: file_name(&t.path),
                     kind: "thermal",
-                    bands: vec![names[b].to_string()],
+                    bands: vec![names[t.band].to_string()],
                     brf_white: None,
                     gamma: None,
-                    range_k: Some([range.0, range.1]),
+                    range_k: Some([t.range.0, t.range.1]),
                     colour_map: Some("viridis"),
                 });
-                files.push(path);
+                files.push(t.path);
             }
 
             // Summary rows.
