@@ -240,12 +240,26 @@ fn band_products(
     }
 }
 
+/// Pixels from which an EXR file's blocks are compressed on several threads.
+const PARALLEL_EXR_PIXELS: u64 = 1 << 16;
+
 /// Encodes one view's channels as an EXR file in memory: one f32 channel per entry, ZIP
-/// compressed, written single-threaded so the bytes do not depend on the machine.
+/// compressed in blocks of 16 lines. The blocks are stored in increasing line order, so the
+/// bytes do not depend on how many threads compressed them (large images use several).
 pub fn encode_exr(
     width: u32,
     height: u32,
     channels: &[(String, Vec<f32>)],
+) -> std::result::Result<Vec<u8>, String> {
+    let parallel = width as u64 * height as u64 >= PARALLEL_EXR_PIXELS;
+    encode_exr_with(width, height, channels, parallel)
+}
+
+fn encode_exr_with(
+    width: u32,
+    height: u32,
+    channels: &[(String, Vec<f32>)],
+    parallel: bool,
 ) -> std::result::Result<Vec<u8>, String> {
     use exr::prelude::*;
     let size = (width as usize, height as usize);
@@ -253,19 +267,24 @@ pub fn encode_exr(
         .iter()
         .map(|(n, v)| AnyChannel::new(n.as_str(), FlatSamples::F32(v.clone())))
         .collect();
+    let encoding = Encoding {
+        line_order: LineOrder::Increasing,
+        ..Encoding::SMALL_LOSSLESS
+    };
     let layer = Layer::new(
         size,
         LayerAttributes::default(),
-        Encoding::SMALL_LOSSLESS,
+        encoding,
         AnyChannels::sort(list),
     );
     let image = Image::from_layer(layer);
     let mut buf = std::io::Cursor::new(Vec::new());
-    image
-        .write()
-        .non_parallel()
-        .to_buffered(&mut buf)
-        .map_err(|e| e.to_string())?;
+    let written = if parallel {
+        image.write().to_buffered(&mut buf)
+    } else {
+        image.write().non_parallel().to_buffered(&mut buf)
+    };
+    written.map_err(|e| e.to_string())?;
     Ok(buf.into_inner())
 }
 
@@ -922,6 +941,26 @@ pub fn write_outputs(
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn exr_bytes_do_not_depend_on_the_threads() {
+        let (w, h) = (300u32, 257u32);
+        let mut x = 12345u32;
+        let mut noise = || {
+            x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (x >> 8) as f32 / (1 << 24) as f32
+        };
+        let channels: Vec<(String, Vec<f32>)> = ["red", "red.stderr", "nir"]
+            .iter()
+            .map(|n| (n.to_string(), (0..w * h).map(|_| noise()).collect()))
+            .collect();
+        assert!(w as u64 * h as u64 >= super::PARALLEL_EXR_PIXELS);
+        let one = super::encode_exr_with(w, h, &channels, false).unwrap();
+        let many = super::encode_exr_with(w, h, &channels, true).unwrap();
+        assert!(one.len() > 100_000, "{}", one.len());
+        assert!(one == many, "parallel EXR bytes differ");
+        assert!(super::encode_exr(w, h, &channels).unwrap() == one);
+    }
+
     use super::*;
 
     #[test]
