@@ -329,6 +329,42 @@ pub struct CornDef {
     pub materials: PlantMaterialsDef,
 }
 
+/// A key written either as a bare number or as a map (`Map`, with its own unknown-key checks).
+trait NumberOrMap: Sized {
+    /// The map form.
+    type Map: for<'de> Deserialize<'de>;
+    /// Both forms, for the error of a value that is neither.
+    const EXPECTING: &'static str;
+    /// The value of the bare-number form.
+    fn from_number(v: f64) -> Self;
+    /// The value of the map form.
+    fn from_map(m: Self::Map) -> Self;
+}
+
+/// Deserializes a [`NumberOrMap`] key: integers count as numbers.
+fn number_or_map<'de, D: Deserializer<'de>, T: NumberOrMap>(d: D) -> Result<T, D::Error> {
+    struct V<T>(std::marker::PhantomData<T>);
+    impl<'de, T: NumberOrMap> Visitor<'de> for V<T> {
+        type Value = T;
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            f.write_str(T::EXPECTING)
+        }
+        fn visit_f64<E: de::Error>(self, v: f64) -> Result<T, E> {
+            Ok(T::from_number(v))
+        }
+        fn visit_i64<E: de::Error>(self, v: i64) -> Result<T, E> {
+            self.visit_f64(v as f64)
+        }
+        fn visit_u64<E: de::Error>(self, v: u64) -> Result<T, E> {
+            self.visit_f64(v as f64)
+        }
+        fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<T, A::Error> {
+            T::Map::deserialize(de::value::MapAccessDeserializer::new(map)).map(T::from_map)
+        }
+    }
+    d.deserialize_any(V(std::marker::PhantomData))
+}
+
 /// `corn.target_lai`: `{value, row_width, plant_spacing}` or a bare number.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TargetLaiDef {
@@ -348,37 +384,28 @@ struct TargetLaiRepr {
     plant_spacing: Option<f64>,
 }
 
+impl NumberOrMap for TargetLaiDef {
+    type Map = TargetLaiRepr;
+    const EXPECTING: &'static str = "an LAI or {value, row_width, plant_spacing}";
+    fn from_number(value: f64) -> Self {
+        TargetLaiDef {
+            value,
+            row_width: None,
+            plant_spacing: None,
+        }
+    }
+    fn from_map(r: TargetLaiRepr) -> Self {
+        TargetLaiDef {
+            value: r.value,
+            row_width: r.row_width,
+            plant_spacing: r.plant_spacing,
+        }
+    }
+}
+
 impl<'de> Deserialize<'de> for TargetLaiDef {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = TargetLaiDef;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("an LAI or {value, row_width, plant_spacing}")
-            }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Self::Value, E> {
-                Ok(TargetLaiDef {
-                    value: v,
-                    row_width: None,
-                    plant_spacing: None,
-                })
-            }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Self::Value, E> {
-                self.visit_f64(v as f64)
-            }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Self::Value, E> {
-                self.visit_f64(v as f64)
-            }
-            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
-                let r = TargetLaiRepr::deserialize(de::value::MapAccessDeserializer::new(map))?;
-                Ok(TargetLaiDef {
-                    value: r.value,
-                    row_width: r.row_width,
-                    plant_spacing: r.plant_spacing,
-                })
-            }
-        }
-        d.deserialize_any(V)
+        number_or_map(d)
     }
 }
 
@@ -870,35 +897,26 @@ struct TemperaturePair {
     shaded: f64,
 }
 
+impl NumberOrMap for TemperatureDef {
+    type Map = TemperaturePair;
+    const EXPECTING: &'static str = "a temperature in kelvin or {sunlit: K, shaded: K}";
+    fn from_number(v: f64) -> Self {
+        TemperatureDef {
+            sunlit: v,
+            shaded: v,
+        }
+    }
+    fn from_map(p: TemperaturePair) -> Self {
+        TemperatureDef {
+            sunlit: p.sunlit,
+            shaded: p.shaded,
+        }
+    }
+}
+
 impl<'de> Deserialize<'de> for TemperatureDef {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = TemperatureDef;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a temperature in kelvin or {sunlit: K, shaded: K}")
-            }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Self::Value, E> {
-                Ok(TemperatureDef {
-                    sunlit: v,
-                    shaded: v,
-                })
-            }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Self::Value, E> {
-                self.visit_f64(v as f64)
-            }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Self::Value, E> {
-                self.visit_f64(v as f64)
-            }
-            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
-                let p = TemperaturePair::deserialize(de::value::MapAccessDeserializer::new(map))?;
-                Ok(TemperatureDef {
-                    sunlit: p.sunlit,
-                    shaded: p.shaded,
-                })
-            }
-        }
-        d.deserialize_any(V)
+        number_or_map(d)
     }
 }
 
@@ -1123,29 +1141,20 @@ pub struct StderrTargetFull {
     pub max_spp: Option<u32>,
 }
 
+impl NumberOrMap for StderrTargetDef {
+    type Map = StderrTargetFull;
+    const EXPECTING: &'static str = "a BRF standard error or {brf, bt, per_pixel, max_spp}";
+    fn from_number(v: f64) -> Self {
+        StderrTargetDef::Brf(v)
+    }
+    fn from_map(t: StderrTargetFull) -> Self {
+        StderrTargetDef::Full(t)
+    }
+}
+
 impl<'de> Deserialize<'de> for StderrTargetDef {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = StderrTargetDef;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a BRF standard error or {brf, bt, per_pixel, max_spp}")
-            }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Self::Value, E> {
-                Ok(StderrTargetDef::Brf(v))
-            }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Self::Value, E> {
-                self.visit_f64(v as f64)
-            }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Self::Value, E> {
-                self.visit_f64(v as f64)
-            }
-            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
-                let t = StderrTargetFull::deserialize(de::value::MapAccessDeserializer::new(map))?;
-                Ok(StderrTargetDef::Full(t))
-            }
-        }
-        d.deserialize_any(V)
+        number_or_map(d)
     }
 }
 
@@ -1233,5 +1242,57 @@ impl Default for RenderDef {
             min_depth: default_min_depth(),
             max_depth: default_max_depth(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse<T: for<'de> Deserialize<'de>>(yaml: &str) -> Result<T, String> {
+        serde_yaml_ng::from_str(yaml).map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn number_or_map_keys_take_both_forms_and_name_them_in_errors() {
+        let t: TemperatureDef = parse("300").unwrap();
+        assert_eq!((t.sunlit, t.shaded), (300.0, 300.0));
+        let t: TemperatureDef = parse("{sunlit: 310.5, shaded: 300}").unwrap();
+        assert_eq!((t.sunlit, t.shaded), (310.5, 300.0));
+        let e = parse::<TemperatureDef>("warm").unwrap_err();
+        assert!(
+            e.contains("a temperature in kelvin or {sunlit: K, shaded: K}"),
+            "{e}"
+        );
+        assert!(parse::<TemperatureDef>("{sunlit: 1, shaded: 2, hot: 3}").is_err());
+
+        let l: TargetLaiDef = parse("2.6").unwrap();
+        assert_eq!((l.value, l.row_width, l.plant_spacing), (2.6, None, None));
+        let l: TargetLaiDef = parse("{value: 3, row_width: 0.5}").unwrap();
+        assert_eq!(
+            (l.value, l.row_width, l.plant_spacing),
+            (3.0, Some(0.5), None)
+        );
+        let e = parse::<TargetLaiDef>("[1, 2]").unwrap_err();
+        assert!(
+            e.contains("an LAI or {value, row_width, plant_spacing}"),
+            "{e}"
+        );
+
+        assert_eq!(
+            parse::<StderrTargetDef>("0.001").unwrap(),
+            StderrTargetDef::Brf(0.001)
+        );
+        match parse::<StderrTargetDef>("{bt: 0.05, max_spp: 64}").unwrap() {
+            StderrTargetDef::Full(f) => {
+                assert_eq!(
+                    (f.brf, f.bt, f.per_pixel, f.max_spp),
+                    (None, Some(0.05), false, Some(64))
+                )
+            }
+            other => panic!("{other:?}"),
+        }
+        let e = parse::<StderrTargetDef>("small").unwrap_err();
+        assert!(e.contains("a BRF standard error or"), "{e}");
     }
 }
