@@ -453,39 +453,46 @@ fn encode_view(
         channels.push(("gap.stderr".into(), g.stderr.clone()));
     }
     let exr_path = out_dir.join(format!("{stem}.exr"));
-    let exr = encode_exr(v.width, v.height, &channels).map_err(|message| Error::Output {
-        path: exr_path.clone(),
-        message,
-    })?;
     let png_err = |path: &Path| {
         let path = path.to_path_buf();
         move |message| Error::Output { path, message }
     };
-    let mut thermal = Vec::new();
-    for (b, p) in prods.iter().enumerate() {
-        if let (Some(bt), Some(range)) = (&p.bt, ranges[b]) {
-            let path = out_dir.join(format!("{stem}.{}.png", names[b]));
-            let bytes =
-                quicklook::thermal_png(v.width, v.height, bt, range).map_err(png_err(&path))?;
-            thermal.push(ThermalLook {
-                band: b,
-                range,
-                bytes,
-                path,
-            });
+    // The EXR, the thermal quick looks and the reflective one, side by side.
+    let encode_thermal = || -> Result<Vec<ThermalLook>> {
+        let mut thermal = Vec::new();
+        for (b, p) in prods.iter().enumerate() {
+            if let (Some(bt), Some(range)) = (&p.bt, ranges[b]) {
+                let path = out_dir.join(format!("{stem}.{}.png", names[b]));
+                let bytes =
+                    quicklook::thermal_png(v.width, v.height, bt, range).map_err(png_err(&path))?;
+                thermal.push(ThermalLook {
+                    band: b,
+                    range,
+                    bytes,
+                    path,
+                });
+            }
         }
-    }
-    let reflective = match rgb {
-        Some(ch) => {
-            let c = |i: usize| prods[ch[i]].brf.as_deref().expect("reflective band");
-            let path = out_dir.join(format!("{stem}.png"));
-            Some(
-                quicklook::reflective_png(v.width, v.height, [c(0), c(1), c(2)])
-                    .map_err(png_err(&path))?,
-            )
-        }
-        None => None,
+        Ok(thermal)
     };
+    let encode_reflective = || -> Result<Option<Vec<u8>>> {
+        let Some(ch) = rgb else { return Ok(None) };
+        let c = |i: usize| prods[ch[i]].brf.as_deref().expect("reflective band");
+        let path = out_dir.join(format!("{stem}.png"));
+        quicklook::reflective_png(v.width, v.height, [c(0), c(1), c(2)])
+            .map(Some)
+            .map_err(png_err(&path))
+    };
+    let (exr, (thermal, reflective)) = rayon::join(
+        || {
+            encode_exr(v.width, v.height, &channels).map_err(|message| Error::Output {
+                path: exr_path.clone(),
+                message,
+            })
+        },
+        || rayon::join(encode_thermal, encode_reflective),
+    );
+    let (exr, thermal, reflective) = (exr?, thermal?, reflective?);
     Ok(EncodedView {
         exr: (exr_path, exr),
         reflective,
