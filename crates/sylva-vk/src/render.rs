@@ -31,8 +31,10 @@ const HARDWARE_PATHS_PER_LAUNCH: u64 = 1 << 24;
 const CPU_PATHS_PER_LAUNCH: u64 = 1 << 14;
 
 /// Largest sum buffer of the views traced in one launch (bytes): views are batched into one
-/// launch only while their sums fit (one 1000 × 1000 five-band image takes 40 MB).
-const BATCH_SUMS_BYTES: u64 = 1 << 28;
+/// launch only while their sums fit (one 1000 × 1000 five-band image takes 40 MB; the host
+/// keeps twice as much in f64 and a readback copy). A launch of 64 MiB of sums has over a
+/// million pixels, enough to fill a GPU.
+const BATCH_SUMS_BYTES: u64 = 1 << 26;
 
 /// Most views in one launch: the launch depth (Vulkan guarantees 65 535 × 64).
 const MAX_LAUNCH_VIEWS: u64 = 65_535;
