@@ -255,9 +255,9 @@ uint sample_pixel(GpuCamera cam, uint view, uint stream, uint col, uint row, uin
 // The launch's samples of cell (col, row) of a directional-BRF sensor (ISSUE 9 "Brf"; mirrors
 // render_cell in crates/sylva-cpu/src/brf.rs): per sample, the primary ray of a random
 // direction j; g_k = (n_f·v_k) / cos θ_k of its hit for every direction that sees it (signed by
-// the side; 0 if hidden), kept in the band-0 slot of the scratch block; one radiance estimate
-// per side seen; each direction's weight w_k = K · |g_k| / Σ|g| and value w_k times its side's
-// radiance.
+// the side; 0 if hidden), kept in the scratch block while the sample is traced; one radiance
+// estimate per side seen; each direction's weight w_k = K · |g_k| / Σ|g| and value w_k times
+// its side's radiance.
 void brf_cell(GpuCamera cam, uint col, uint row, Prism prism, bool periodic) {
     uint cells = launch.width;
     uint cell = row * cells + col;

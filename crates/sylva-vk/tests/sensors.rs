@@ -482,24 +482,39 @@ fn brf_sensor_matches_orthographic_means_and_the_cpu() {
     let Some(mut r) = renderer() else { return };
     let scene = leaf_layer(4.0, 1200, 0.16, [0.3, 1.5], Some((0.12, 0.25)), 5);
     let dirs = [(0.0, 0.0), (30.0, 150.0), (50.0, 330.0)];
-    let brf = spec(two_bands(), (35.0, 150.0), brf_sensor(8, &dirs, 24), 31);
-    let vb = render(&mut r, &scene, &brf);
+    let vb = assert_brf_agrees(&mut r, &scene, two_bands, &dirs, (24, 48), 31);
     assert_eq!(vb.views.len(), 3);
-    let mut ortho = ortho_sensor(1.0, 0.0, 0.0, 48);
+}
+
+/// Renders directions `dirs` of `scene` (sun at 35°, azimuth 150°) three ways: the device's
+/// brf sensor (8² cells, `spp.0`), orthographic images on the device (`spp.1`) and the CPU's brf
+/// sensor, with seeds `seed`, `seed + 1`, `seed + 2`; checks per direction and band that the
+/// device brf sensor lies within 3 combined standard errors of the other two; returns its
+/// render.
+fn assert_brf_agrees(
+    r: &mut dyn Renderer,
+    scene: &Scene,
+    bands: impl Fn() -> Vec<sylva_render::Band>,
+    dirs: &[(f64, f64)],
+    spp: (u32, u32),
+    seed: u64,
+) -> Render {
+    let sun = (35.0, 150.0);
+    let vb = render(
+        r,
+        scene,
+        &spec(bands(), sun, brf_sensor(8, dirs, spp.0), seed),
+    );
+    let mut ortho = ortho_sensor(1.0, 0.0, 0.0, spp.1);
     ortho.views = dirs.iter().map(|&(z, a)| view(z, a)).collect();
-    let vo = render(&mut r, &scene, &spec(two_bands(), (35.0, 150.0), ortho, 32));
+    let vo = render(r, scene, &spec(bands(), sun, ortho, seed + 1));
     let mut cpu = sylva_cpu::CpuRenderer::new(None);
     let cb = render(
         &mut cpu,
-        &scene,
-        &spec(two_bands(), (35.0, 150.0), brf_sensor(8, &dirs, 24), 33),
+        scene,
+        &spec(bands(), sun, brf_sensor(8, dirs, spp.0), seed + 2),
     );
-    assert_brf_agrees(&vb, &vo, &cb, 24);
-}
-
-/// Per direction and band: the device brf sensor `vb` (at `spp`) within 3 combined standard
-/// errors of the orthographic image means `vo` and of the CPU's brf sensor `cb`.
-fn assert_brf_agrees(vb: &Render, vo: &Render, cb: &Render, spp: u32) {
+    let spp = spp.0;
     for k in 0..vb.views.len() {
         let (b, o, c) = (&vb.views[k], &vo.views[k], &cb.views[k]);
         assert_eq!((b.width, b.height, b.spp, b.nodata), (1, 1, spp, 0));
@@ -530,6 +545,7 @@ fn assert_brf_agrees(vb: &Render, vo: &Render, cb: &Render, spp: u32) {
             );
         }
     }
+    vb
 }
 
 /// The device brf sensor's thermal band: over a leaf layer and soil with distinct sunlit and
@@ -568,21 +584,7 @@ fn brf_sensor_thermal_band_matches_orthographic_means_and_the_cpu() {
         ]
     };
     let dirs = [(0.0, 0.0), (40.0, 150.0), (40.0, 330.0)];
-    let vb = render(
-        &mut r,
-        &scene,
-        &spec(bands(), (35.0, 150.0), brf_sensor(8, &dirs, 16), 41),
-    );
-    let mut ortho = ortho_sensor(1.0, 0.0, 0.0, 32);
-    ortho.views = dirs.iter().map(|&(z, a)| view(z, a)).collect();
-    let vo = render(&mut r, &scene, &spec(bands(), (35.0, 150.0), ortho, 42));
-    let mut cpu = sylva_cpu::CpuRenderer::new(None);
-    let cb = render(
-        &mut cpu,
-        &scene,
-        &spec(bands(), (35.0, 150.0), brf_sensor(8, &dirs, 16), 43),
-    );
-    assert_brf_agrees(&vb, &vo, &cb, 16);
+    let vb = assert_brf_agrees(&mut r, &scene, bands, &dirs, (16, 32), 41);
     // The sunlit side is warmer: the view toward the sun's azimuth sees more sunlit soil.
     let hot = vb.views[1].bands[1].mean[0];
     let cold = vb.views[2].bands[1].mean[0];
