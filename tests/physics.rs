@@ -109,11 +109,11 @@ fn spp_res(b: Backend) -> f64 {
 fn beer_law_away_from_the_hotspot_matches_the_bidirectional_gap_table() {
     // Black leaves over a white soil lit by the sun alone: BRF = bidirectional gap probability.
     // Far from the hotspot it is the no-hotspot value of
-    // ../shared/validation/analytic/single_scatter_turbid_spherical_blacksoil.csv. On the
+    // tests/data/analytic/single_scatter_turbid_spherical_blacksoil.csv. On the
     // anti-solar side at 40–60° the table's own q = 0.05 hotspot term changes it by < 0.005;
     // our leaves (0.03 m in a 1 m layer, q = 0.03) less: allow 3 SE + 0.005.
     let table = std::fs::read_to_string(
-        root().join("../shared/validation/analytic/single_scatter_turbid_spherical_blacksoil.csv"),
+        root().join("tests/data/analytic/single_scatter_turbid_spherical_blacksoil.csv"),
     )
     .expect("the validation table is beside the repository");
     let expected = |vza: f64| -> f64 {
@@ -235,10 +235,9 @@ fn rami_het01_principal_plane_is_within_3_percent_of_the_reference() {
     // CPU only (lavapipe is far too slow for 750,000 leaves); the full sweep on both backends is
     // in docs/VALIDATION.md. The sweep holds odd zeniths: views near the hotspot (+21), nadir (+1),
     // and both sides at 51°.
-    let reference = std::fs::read_to_string(
-        root().join("../shared/validation/rami/eradiate_het01_brfpp_ref.csv"),
-    )
-    .expect("the RAMI reference is beside the repository");
+    let reference =
+        std::fs::read_to_string(root().join("tests/data/rami/eradiate_het01_brfpp_ref.csv"))
+            .expect("the RAMI reference is beside the repository");
     let mut exp = experiment("validation/rami-het01.yaml");
     let zeniths = [-51.0, 1.0, 21.0, 51.0];
     for s in &mut exp.sensors {

@@ -1,7 +1,7 @@
 # Beer's law off the hotspot: the LAI-1 layer of black leaves over a white soil (see
 # beer-law-lai1.yaml) with the sun at zenith 20. BRF = bidirectional gap probability; compare
 # the principal-plane sweep with column Pgap_bidir_no_hotspot of
-# ../shared/validation/analytic/single_scatter_turbid_spherical_blacksoil.csv (sza 20, LAI 1)
+# tests/data/analytic/single_scatter_turbid_spherical_blacksoil.csv (sza 20, LAI 1)
 # away from the hotspot at +20 (signed zeniths here: positive on the sun's side).
 name: beer-law-sza20
 seed: 5

@@ -36,10 +36,10 @@ const DEPTH: f32 = 1.0;
 fn table_row(sza: f64, vza: f64, rel_az: f64, lai: f64) -> (f64, f64) {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/validation/analytic/single_scatter_turbid_spherical_blacksoil.csv"
+        "/../../tests/data/analytic/single_scatter_turbid_spherical_blacksoil.csv"
     );
     let text = std::fs::read_to_string(path)
-        .unwrap_or_else(|e| panic!("{path}: {e} (the shared validation data is needed)"));
+        .unwrap_or_else(|e| panic!("{path}: {e} (tests/data of the repository)"));
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().expect("header").split(',').collect();
     let col = |name: &str| {

@@ -21,7 +21,7 @@ use sylva_optics::surface::Optics;
 use sylva_optics::thermal::PlanckTable;
 use sylva_optics::MAX_BANDS;
 use sylva_render::{Band, BandKind, RenderSpec, Sensor, SensorKind, Sun, View};
-use sylva_scene::{Boundary, Material, Temperature, Tile};
+use sylva_scene::{Boundary, Crs, Material, Temperature, Tile};
 
 /// Largest image of one view (pixels), the same limit as the renderers'.
 pub const MAX_VIEW_PIXELS: u64 = 100_000_000;
@@ -53,6 +53,8 @@ pub struct Experiment {
     pub seed: u64,
     /// BLAKE3 (hex) of the experiment file's bytes.
     pub hash: String,
+    /// The coordinate reference system of the world coordinates (`crs:`), if given.
+    pub crs: Option<Crs>,
     /// The tile and its boundary.
     pub tile: Tile,
     /// Materials that the scene uses, in file order; indices below refer to this list, which is
@@ -510,6 +512,14 @@ impl Validator<'_> {
                 .unwrap_or_else(|| "experiment".into()),
         };
 
+        let crs = src.crs.as_deref().and_then(|t| match Crs::parse(t) {
+            Ok(c) => Some(c),
+            Err(m) => {
+                self.err("crs", m);
+                None
+            }
+        });
+
         // Scene tile.
         let ext = src.scene.extent;
         let ok_x = self.range_pair("scene.extent[0]", ext[0], "x range");
@@ -699,6 +709,7 @@ impl Validator<'_> {
             name,
             seed: src.seed,
             hash,
+            crs,
             tile,
             materials,
             ground,

@@ -86,6 +86,11 @@ pub struct ExperimentFile {
     /// Default 0.
     #[serde(default)]
     pub seed: u64,
+    /// The coordinate reference system of the experiment's world coordinates (extent, DEM,
+    /// tree lists, placements, cameras): an EPSG code such as `EPSG:32650` or a WKT
+    /// definition. Optional; when given, a georeferenced DEM must be in the same CRS and the
+    /// map outputs carry it. Sylva does not reproject.
+    pub crs: Option<String>,
     /// The geometry: tile, boundary, ground and objects.
     pub scene: SceneDef,
     /// Materials by name: optics per band and, for thermal bands, temperatures.

@@ -221,15 +221,15 @@ mod tests {
     }
 
     #[test]
-    fn band_radiance_matches_the_shared_planck_table() {
-        // ../shared/validation/analytic/planck_band_7p5_14um.csv: band-mean radiance
+    fn band_radiance_matches_the_planck_table() {
+        // tests/data/analytic/planck_band_7p5_14um.csv: band-mean radiance
         // (W m⁻² sr⁻¹ µm⁻¹) over 7.5–14 µm for 250–340 K, and B_λ at 10 and 11 µm.
         let path = concat!(
             env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/validation/analytic/planck_band_7p5_14um.csv"
+            "/../../tests/data/analytic/planck_band_7p5_14um.csv"
         );
         let text = std::fs::read_to_string(path)
-            .expect("the shared validation table is beside the repository");
+            .expect("tests/data/analytic/planck_band_7p5_14um.csv is in the repository");
         let mut rows = 0;
         for line in text.lines().skip(1) {
             let c: Vec<f64> = line

@@ -8,6 +8,7 @@
 //! nothing of generators, renderers or YAML.
 #![warn(missing_docs)]
 
+mod crs;
 mod error;
 pub mod glb;
 mod material;
@@ -16,6 +17,7 @@ mod scene;
 mod stats;
 mod tile;
 
+pub use crs::Crs;
 pub use error::{Error, Result};
 pub use material::{Material, Temperature};
 pub use mesh::{Aabb, Instance, Mesh};

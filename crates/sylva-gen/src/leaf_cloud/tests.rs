@@ -176,9 +176,9 @@ fn campbell_mean_inclination_is_solved() {
 fn g_function_matches_shared_table() {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/validation/analytic/G_function_table.csv"
+        "/../../tests/data/analytic/G_function_table.csv"
     );
-    let text = std::fs::read_to_string(path).expect("shared G-function table");
+    let text = std::fs::read_to_string(path).expect("tests/data/analytic/G_function_table.csv");
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let rows: Vec<Vec<f64>> = lines
@@ -406,7 +406,7 @@ fn bad_input_is_an_error() {
 fn rami_het01_leaf_file() {
     let path = Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/validation/rami/scenes/het01_UNI_sphere.def.gz"
+        "/../../tests/data/rami/scenes/het01_UNI_sphere.def.gz"
     ));
     let mesh = from_leaf_file(path, [0.0, 0.0, 10.0], 1).unwrap();
     assert_eq!(mesh.triangles.len(), 49_999 * (DISC_SEGMENTS - 2));

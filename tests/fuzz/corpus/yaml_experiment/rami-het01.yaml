@@ -1,4 +1,4 @@
-# RAMI-3 HET01 "floating spheres" (../shared/validation/rami/, exact geometry): 15 spheres of
+# RAMI-3 HET01 "floating spheres" (tests/data/rami/, exact geometry): 15 spheres of
 # radius 10 m, each the same 49,999 disc leaves (radius 0.1 m, LAI 5 per sphere) from
 # het01_UNI_sphere.def.gz, centred at the positions of het01_UNI_instances.def, over a
 # Lambertian soil in a periodic 100 m tile. NIR: leaf rho 0.4957 / tau 0.4409, soil 0.159; sun
@@ -15,7 +15,7 @@ scene:
   objects:
     - name: spheres
       leaf_cloud:
-        file: ../../../shared/validation/rami/scenes/het01_UNI_sphere.def.gz
+        file: ../../tests/data/rami/scenes/het01_UNI_sphere.def.gz
         offset: [0, 0, 0]              # leaves are relative to the sphere centre
         material: leaf
       placement:
