@@ -320,3 +320,58 @@ fn sweep_then_merge_of_one_shard_gives_the_table() {
     let table = String::from_utf8(read(&out.join("sweep.csv"))).expect("utf-8");
     assert!(table.lines().count() > 10, "{table}");
 }
+
+#[test]
+fn a_sweep_on_two_vulkan_workers_writes_the_one_device_table() {
+    // Two workers on the same ray-tracing device (lavapipe in CI) stand in for two GPUs.
+    let Some(r) = vulkan() else { return };
+    let device = sylva_render::Renderer::device(&r);
+    drop(r);
+    let name = if device.to_lowercase().contains("llvmpipe") {
+        "lavapipe".to_string()
+    } else {
+        "0".to_string()
+    };
+    let dir = tempfile::tempdir().expect("tempdir");
+    let run = |devices: &str, out: &Path| {
+        ok(&sylva(&[
+            "sweep",
+            "scenes/sweeps/lambertian-grid.yaml",
+            "--backend",
+            "vulkan",
+            "--device",
+            devices,
+            "--spp",
+            "2",
+            "-q",
+            "-o",
+            out.to_str().expect("utf-8"),
+        ]))
+    };
+    let one = dir.path().join("one");
+    let two = dir.path().join("two");
+    run(&name, &one);
+    let text = run(&format!("{name},{name}"), &two);
+    assert!(text.contains("swept points 0..24 of 24"), "{text}");
+    assert_eq!(read(&one.join("sweep.csv")), read(&two.join("sweep.csv")));
+
+    // A list with an empty entry, and several devices on the cpu backend, are refused.
+    for (backend, devices, why) in [
+        ("vulkan", "0,", "entry 2"),
+        ("cpu", "0,1", "needs --backend vulkan"),
+    ] {
+        let out = sylva(&[
+            "sweep",
+            "scenes/sweeps/lambertian-grid.yaml",
+            "--backend",
+            backend,
+            "--device",
+            devices,
+            "-q",
+            "-o",
+            dir.path().join("bad").to_str().expect("utf-8"),
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && err.contains(why), "{err}");
+    }
+}

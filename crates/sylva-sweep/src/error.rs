@@ -34,6 +34,14 @@ pub enum Error {
         /// What failed.
         source: Box<sylva_exp::Error>,
     },
+    /// Every device of a multi-device sweep failed before the points were done.
+    #[error("every device failed with {unfinished} points of the sweep unfinished:\n{}", .failures.join("\n"))]
+    Devices {
+        /// Points with no rows.
+        unfinished: usize,
+        /// Each device's failure.
+        failures: Vec<String>,
+    },
     /// Several sweep points are invalid (each is listed).
     #[error("{}", .0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("\n"))]
     Points(Vec<Error>),

@@ -22,6 +22,9 @@
 //!   done file, so a killed shard leaves no done file and reruns alone, and a finished one is
 //!   skipped. [`merge`] checks that every point appears exactly once and that all shards agree
 //!   on N and on the sweep's hash.
+//! - **Several devices.** [`run_sweep_on`] runs one worker thread per device over a shared queue
+//!   of contiguous chunks of points; the table is the one-device table, and a device that fails
+//!   gives its unfinished points back to the others.
 //! - **Parquet** through the `parquet` crate alone (no Arrow): its low-level column writer is
 //!   all a flat table of doubles and strings needs, and Arrow would add about a dozen crates to
 //!   the build.
@@ -35,6 +38,7 @@ pub mod progress;
 pub mod run;
 pub mod sweep;
 pub mod table;
+pub mod workers;
 
 pub use block::{latin_hypercube, Combine, Parameter, Source, MAX_POINTS, RESERVED_COLUMNS};
 pub use error::{Error, Result};
@@ -47,3 +51,4 @@ pub use run::{
 };
 pub use sweep::{from_str, load, Point, Shard, Sweep};
 pub use table::{read_parquet, Row, Table};
+pub use workers::{default_chunk, run_sweep_on, MakeRenderer, Worker};

@@ -350,6 +350,7 @@ pub fn merge<P: AsRef<Path>>(inputs: &[P], output: Option<&Path>) -> Result<Merg
         backend: "merge".into(),
         device: format!("{} shards", first.shards),
         seconds: shards.iter().map(|s| s.1.seconds).sum(),
+        notes: shards.iter().flat_map(|s| s.1.notes.clone()).collect(),
     };
     let files = write_table_files(&out_dir, "sweep", &table, &done)?;
     let removed_temporaries = sylva_exp::atomic::remove_stale_temporaries(&out_dir)?;

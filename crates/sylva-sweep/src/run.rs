@@ -7,7 +7,6 @@ use crate::progress::SweepProgress;
 use crate::sweep::{Shard, Sweep};
 use crate::table::{Row, Table, META_POINTS, META_SHARD, META_SWEEP_HASH};
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -88,6 +87,9 @@ pub struct SweepReport {
     pub timings: Vec<Timing>,
     /// The sweep hash the files carry: the sweep's content and the `--spp` override.
     pub sweep_hash: String,
+    /// What went wrong on the way and was recovered from (a device lost mid-sweep, whose
+    /// points other devices rendered).
+    pub notes: Vec<String>,
 }
 
 /// The done file of a run, written last: its presence means the table files are complete.
@@ -125,6 +127,9 @@ pub struct DoneFile {
     pub device: String,
     /// Wall-clock seconds of the run.
     pub seconds: f64,
+    /// What went wrong and was recovered from (a device lost mid-sweep); absent when none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
 }
 
 /// File stem of a run's outputs: `sweep`, or `shard-I-of-N`.
@@ -358,6 +363,8 @@ pub fn point_dir(out_dir: &Path, k: usize) -> PathBuf {
 /// the new one is written after the CSV and Parquet tables, so that a killed run leaves no done
 /// file and reruns in full.
 ///
+/// [`crate::run_sweep_on`] runs the same points on several devices at once.
+///
 /// # Errors
 /// [`Error::Point`] when a point fails to build or render (naming the point and its values);
 /// [`Error::Io`] / [`Error::Table`] when a file cannot be written; output errors of
@@ -367,133 +374,349 @@ pub fn run_sweep(
     renderer: &mut dyn Renderer,
     opts: &SweepOptions<'_>,
 ) -> Result<SweepReport> {
-    let started = Instant::now();
-    let out_dir = opts
-        .output
-        .clone()
-        .unwrap_or_else(|| sweep.base.output.clone());
-    let stem = stem(opts.shard);
-    let points = opts.shard.map_or(0..sweep.len(), |s| s.points(sweep.len()));
-    let hash = sweep_hash(sweep, opts.spp);
-    let done_path = out_dir.join(format!("{stem}.done.json"));
-    let csv_path = out_dir.join(format!("{stem}.csv"));
-    let pq_path = out_dir.join(format!("{stem}.parquet"));
-    let mut report = SweepReport {
-        out_dir: out_dir.clone(),
-        shard: opts.shard,
-        skipped: false,
-        points: points.clone(),
-        table: Table {
-            parameters: sweep
-                .parameter_names()
-                .iter()
-                .map(|s| s.to_string())
-                .collect(),
-            rows: Vec::new(),
-        },
-        files: Vec::new(),
-        scene_builds: 0,
-        accel_builds: 0,
-        renders: 0,
-        rays: 0,
-        timings: Vec::new(),
-        sweep_hash: hash.clone(),
+    let run = match Prepared::new(sweep, opts)? {
+        Ok(run) => run,
+        Err(skipped) => return Ok(skipped),
     };
+    let n = run.points.len();
+    opts.progress.start(n);
+    let mut runner = PointRunner::default();
+    let mut rows = Vec::new();
+    for (done, k) in run.points.clone().enumerate() {
+        let point_rows = runner
+            .run_point(sweep, k, renderer, &run.settings, opts.render_progress)
+            .map_err(PointFailure::into_error)?;
+        rows.extend(point_rows);
+        opts.progress.point_done(done + 1, n, run.started.elapsed());
+    }
+    opts.progress.finish();
+    if runner.stats.backend.is_empty() {
+        runner.stats.backend = renderer.backend().to_string();
+    }
+    run.finish(sweep, rows, runner.stats, Vec::new())
+}
 
-    // Resume: a finished run of the same sweep is skipped.
-    if opts.resume {
-        if let Ok(done) = read_done(&done_path) {
-            let same = done.sweep_hash == hash
-                && done.shard == opts.shard.map(|s| s.index)
-                && done.shards == opts.shard.map_or(1, |s| s.count);
-            if same && pq_path.is_file() {
-                if let Ok(text) = std::fs::read_to_string(&csv_path) {
-                    if let Ok(table) = Table::from_csv(&text, &csv_path) {
-                        report.skipped = true;
-                        report.table = table;
-                        report.scene_builds = 0;
-                        return Ok(report);
+/// What every point of a run needs besides the renderer: shared by the threads of a
+/// multi-device run.
+#[derive(Clone, Debug)]
+pub(crate) struct PointSettings {
+    /// The run's output folder (points' images go below it).
+    pub out_dir: PathBuf,
+    /// The `--spp` override.
+    pub spp: Option<u32>,
+    /// Whether each point writes its images and outputs.
+    pub images: bool,
+    /// What per-point `run.json` files carry.
+    pub info: RunInfo,
+}
+
+/// A run that is not skipped, after its output folder is made and its old done file removed.
+pub(crate) struct Prepared {
+    pub started: Instant,
+    pub points: Range<usize>,
+    pub settings: PointSettings,
+    stem: String,
+    shard: Option<Shard>,
+    hash: String,
+    parameters: Vec<String>,
+}
+
+impl Prepared {
+    /// Prepares the run of `opts`, or returns the report of a finished run that resume skips.
+    pub fn new(
+        sweep: &Sweep,
+        opts: &SweepOptions<'_>,
+    ) -> Result<std::result::Result<Prepared, SweepReport>> {
+        let started = Instant::now();
+        let out_dir = opts
+            .output
+            .clone()
+            .unwrap_or_else(|| sweep.base.output.clone());
+        let stem = stem(opts.shard);
+        let points = opts.shard.map_or(0..sweep.len(), |s| s.points(sweep.len()));
+        let hash = sweep_hash(sweep, opts.spp);
+        let done_path = out_dir.join(format!("{stem}.done.json"));
+        let csv_path = out_dir.join(format!("{stem}.csv"));
+        let pq_path = out_dir.join(format!("{stem}.parquet"));
+        let parameters: Vec<String> = sweep
+            .parameter_names()
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+
+        // Resume: a finished run of the same sweep is skipped.
+        if opts.resume {
+            if let Ok(done) = read_done(&done_path) {
+                let same = done.sweep_hash == hash
+                    && done.shard == opts.shard.map(|s| s.index)
+                    && done.shards == opts.shard.map_or(1, |s| s.count);
+                if same && pq_path.is_file() {
+                    if let Ok(text) = std::fs::read_to_string(&csv_path) {
+                        if let Ok(table) = Table::from_csv(&text, &csv_path) {
+                            return Ok(Err(SweepReport {
+                                out_dir,
+                                shard: opts.shard,
+                                skipped: true,
+                                points,
+                                table,
+                                files: Vec::new(),
+                                scene_builds: 0,
+                                accel_builds: 0,
+                                renders: 0,
+                                rays: 0,
+                                timings: Vec::new(),
+                                sweep_hash: hash,
+                                notes: Vec::new(),
+                            }));
+                        }
                     }
                 }
             }
         }
+        std::fs::create_dir_all(&out_dir).map_err(|source| Error::Io {
+            path: out_dir.clone(),
+            source,
+        })?;
+        match std::fs::remove_file(&done_path) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(source) => {
+                return Err(Error::Io {
+                    path: done_path,
+                    source,
+                })
+            }
+        }
+        let mut info = opts.info.clone();
+        if info.spp_override.is_none() {
+            info.spp_override = opts.spp;
+        }
+        Ok(Ok(Prepared {
+            started,
+            points,
+            settings: PointSettings {
+                out_dir,
+                spp: opts.spp,
+                images: opts.images.unwrap_or(sweep.images),
+                info,
+            },
+            stem,
+            shard: opts.shard,
+            hash,
+            parameters,
+        }))
     }
-    std::fs::create_dir_all(&out_dir).map_err(|source| Error::Io {
-        path: out_dir.clone(),
-        source,
-    })?;
-    match std::fs::remove_file(&done_path) {
-        Ok(()) => {}
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-        Err(source) => {
-            return Err(Error::Io {
-                path: done_path,
-                source,
-            })
+
+    /// Writes the table of `rows` (in point order) and the done file, last.
+    pub fn finish(
+        self,
+        sweep: &Sweep,
+        rows: Vec<Row>,
+        stats: RunStats,
+        notes: Vec<String>,
+    ) -> Result<SweepReport> {
+        let t = Instant::now();
+        let table = Table {
+            parameters: self.parameters,
+            rows,
+        };
+        let out_dir = self.settings.out_dir;
+        let done = DoneFile {
+            sylva_version: env!("CARGO_PKG_VERSION").to_string(),
+            experiment: sweep.file.display().to_string(),
+            sweep_hash: self.hash.clone(),
+            shard: self.shard.map(|s| s.index),
+            shards: self.shard.map_or(1, |s| s.count),
+            points_total: sweep.len(),
+            points: vec![[self.points.start, self.points.end]],
+            parameters: table.parameters.clone(),
+            rows: table.rows.len(),
+            files: vec![
+                format!("{}.csv", self.stem),
+                format!("{}.parquet", self.stem),
+            ],
+            spp_override: self.settings.spp,
+            scene_builds: stats.scene_builds,
+            accel_builds: stats.accel_builds,
+            backend: stats.backend.clone(),
+            device: stats.device.clone(),
+            seconds: self.started.elapsed().as_secs_f64(),
+            notes: notes.clone(),
+        };
+        let files = write_table_files(&out_dir, &self.stem, &table, &done)?;
+        let t_write = t.elapsed().as_secs_f64();
+        let timing = |stage: &str, seconds| Timing {
+            stage: stage.to_string(),
+            seconds,
+        };
+        let mut timings = vec![
+            timing("generate", stats.t_generate),
+            timing("render", stats.t_render),
+            timing("outputs", stats.t_outputs),
+            timing("write_table", t_write),
+        ];
+        timings.extend(stats.stages.iter().map(|(s, secs)| timing(s, *secs)));
+        Ok(SweepReport {
+            out_dir,
+            shard: self.shard,
+            skipped: false,
+            points: self.points,
+            table,
+            files,
+            scene_builds: stats.scene_builds,
+            accel_builds: stats.accel_builds,
+            renders: stats.renders,
+            rays: stats.rays,
+            timings,
+            sweep_hash: self.hash,
+            notes,
+        })
+    }
+}
+
+/// What the points of a run did, summed over points (and over devices).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct RunStats {
+    pub scene_builds: usize,
+    pub accel_builds: usize,
+    pub renders: usize,
+    pub rays: u64,
+    pub t_generate: f64,
+    pub t_render: f64,
+    pub t_outputs: f64,
+    /// The renderers' own stages, in the order first seen.
+    pub stages: Vec<(String, f64)>,
+    pub backend: String,
+    pub device: String,
+}
+
+impl RunStats {
+    fn add_stage(&mut self, stage: &str, seconds: f64) {
+        match self.stages.iter_mut().find(|(s, _)| s == stage) {
+            Some((_, t)) => *t += seconds,
+            None => self.stages.push((stage.to_string(), seconds)),
         }
     }
 
-    let images = opts.images.unwrap_or(sweep.images);
-    let n = points.len();
-    opts.progress.start(n);
-    let mut scene: Option<(GeometryKey, Scene)> = None;
-    let mut planck = PlanckCache::default();
-    let (mut t_generate, mut t_render, mut t_outputs) = (0.0f64, 0.0f64, 0.0f64);
-    let mut stages: BTreeMap<String, f64> = BTreeMap::new();
-    let mut stage_order: Vec<String> = Vec::new();
-    let (mut backend, mut device) = (renderer.backend().to_string(), String::new());
-    for (done, k) in points.clone().enumerate() {
-        let exp = sweep.experiment(k)?;
+    /// Adds `other`'s counts and seconds; devices are listed once each, joined by ` + `.
+    pub fn merge(&mut self, other: &RunStats) {
+        self.scene_builds += other.scene_builds;
+        self.accel_builds += other.accel_builds;
+        self.renders += other.renders;
+        self.rays += other.rays;
+        self.t_generate += other.t_generate;
+        self.t_render += other.t_render;
+        self.t_outputs += other.t_outputs;
+        for (s, t) in &other.stages {
+            self.add_stage(s, *t);
+        }
+        if self.backend.is_empty() {
+            self.backend = other.backend.clone();
+        }
+        if !other.device.is_empty() && !self.device.split(" + ").any(|d| d == other.device) {
+            if !self.device.is_empty() {
+                self.device.push_str(" + ");
+            }
+            self.device.push_str(&other.device);
+        }
+    }
+}
+
+/// Why a point failed: its device failed (another device may render it), or the point itself
+/// is bad (every device would fail).
+pub(crate) enum PointFailure {
+    /// The renderer reported a backend failure (device lost, out of memory, ...).
+    Device(Error),
+    /// Anything else: the point's experiment, scene, spec or outputs.
+    Point(Error),
+}
+
+impl PointFailure {
+    pub fn into_error(self) -> Error {
+        match self {
+            PointFailure::Device(e) | PointFailure::Point(e) => e,
+        }
+    }
+}
+
+/// Renders points one after another on one renderer, keeping the last point's scene for the
+/// next point of the same geometry.
+#[derive(Default)]
+pub(crate) struct PointRunner {
+    scene: Option<(GeometryKey, Scene)>,
+    planck: PlanckCache,
+    pub stats: RunStats,
+}
+
+impl PointRunner {
+    /// Builds (or reuses) point `k`'s scene, renders it and returns its table rows; with images
+    /// on, writes its outputs too.
+    pub fn run_point(
+        &mut self,
+        sweep: &Sweep,
+        k: usize,
+        renderer: &mut dyn Renderer,
+        settings: &PointSettings,
+        render_progress: &dyn Progress,
+    ) -> std::result::Result<Vec<Row>, PointFailure> {
+        let exp = sweep.experiment(k).map_err(PointFailure::Point)?;
         let key = GeometryKey::of(&exp);
         let t = Instant::now();
-        match scene.as_mut() {
+        match self.scene.as_mut() {
             Some((old, s)) if *old == key => {
-                set_materials(s, &exp).map_err(|e| sweep.point_error(k, e))?;
+                set_materials(s, &exp).map_err(|e| PointFailure::Point(sweep.point_error(k, e)))?;
             }
             _ => {
                 // Free the old scene before building the new one.
-                drop(scene.take());
-                let s = exp.build_scene().map_err(|e| sweep.point_error(k, e))?;
-                report.scene_builds += 1;
-                scene = Some((key, s));
+                drop(self.scene.take());
+                let s = exp
+                    .build_scene()
+                    .map_err(|e| PointFailure::Point(sweep.point_error(k, e)))?;
+                self.stats.scene_builds += 1;
+                self.scene = Some((key, s));
             }
         }
-        t_generate += t.elapsed().as_secs_f64();
-        let s = &scene.as_ref().expect("built or reused above").1;
+        self.stats.t_generate += t.elapsed().as_secs_f64();
+        let s = &self.scene.as_ref().expect("built or reused above").1;
 
         // The --spp override is budgeted per point, as `sylva run` does (limits.max_samples).
-        exp.check_spp_override(opts.spp)
-            .map_err(|e| sweep.point_error(k, e))?;
-        let spec = exp.render_spec(opts.spp);
+        exp.check_spp_override(settings.spp)
+            .map_err(|e| PointFailure::Point(sweep.point_error(k, e)))?;
+        let spec = exp.render_spec(settings.spp);
         let t = Instant::now();
-        let render = renderer
-            .render(s, &spec, opts.render_progress)
-            .map_err(|e| sweep.point_error(k, sylva_exp::Error::Render(e)))?;
-        t_render += t.elapsed().as_secs_f64();
-        report.renders += 1;
-        report.rays += render.rays;
+        let render = match renderer.render(s, &spec, render_progress) {
+            Ok(r) => r,
+            Err(e) => {
+                let device = matches!(e, sylva_render::Error::Backend { .. });
+                // Nothing of a failed render's device state is trusted: rebuild the scene too.
+                self.scene = None;
+                let err = sweep.point_error(k, sylva_exp::Error::Render(e));
+                return Err(if device {
+                    PointFailure::Device(err)
+                } else {
+                    PointFailure::Point(err)
+                });
+            }
+        };
+        self.stats.t_render += t.elapsed().as_secs_f64();
+        self.stats.renders += 1;
+        self.stats.rays += render.rays;
         if render
             .timings
             .iter()
             .any(|t| ACCEL_STAGES.contains(&t.stage.as_str()) && t.seconds > 0.0)
         {
-            report.accel_builds += 1;
+            self.stats.accel_builds += 1;
         }
         for tm in &render.timings {
-            if !stages.contains_key(&tm.stage) {
-                stage_order.push(tm.stage.clone());
-            }
-            *stages.entry(tm.stage.clone()).or_insert(0.0) += tm.seconds;
+            self.stats.add_stage(&tm.stage, tm.seconds);
         }
-        backend = render.backend.clone();
-        device = render.device.clone();
+        self.stats.backend = render.backend.clone();
+        self.stats.device = render.device.clone();
 
         let t = Instant::now();
-        let summary = if images {
-            let mut info = opts.info.clone();
-            if info.spp_override.is_none() {
-                info.spp_override = opts.spp;
-            }
+        let summary = if settings.images {
+            let mut info = settings.info.clone();
             info.notes.push(format!(
                 "sweep point {k} of {}: {}",
                 sweep.len(),
@@ -503,57 +726,15 @@ pub fn run_sweep(
                 &exp,
                 &s.content_hash(),
                 &render,
-                &point_dir(&out_dir, k),
+                &point_dir(&settings.out_dir, k),
                 &info,
             )
-            .map_err(|e| sweep.point_error(k, e))?
+            .map_err(|e| PointFailure::Point(sweep.point_error(k, e)))?
             .summary
         } else {
-            summary_rows_cached(&exp, &render, &mut planck)
+            summary_rows_cached(&exp, &render, &mut self.planck)
         };
-        report
-            .table
-            .rows
-            .extend(table_rows(k, &sweep.points[k].values, &summary));
-        t_outputs += t.elapsed().as_secs_f64();
-        opts.progress.point_done(done + 1, n, started.elapsed());
+        self.stats.t_outputs += t.elapsed().as_secs_f64();
+        Ok(table_rows(k, &sweep.points[k].values, &summary))
     }
-    opts.progress.finish();
-
-    let t = Instant::now();
-    let done = DoneFile {
-        sylva_version: env!("CARGO_PKG_VERSION").to_string(),
-        experiment: sweep.file.display().to_string(),
-        sweep_hash: hash,
-        shard: opts.shard.map(|s| s.index),
-        shards: opts.shard.map_or(1, |s| s.count),
-        points_total: sweep.len(),
-        points: vec![[points.start, points.end]],
-        parameters: report.table.parameters.clone(),
-        rows: report.table.rows.len(),
-        files: vec![format!("{stem}.csv"), format!("{stem}.parquet")],
-        spp_override: opts.spp,
-        scene_builds: report.scene_builds,
-        accel_builds: report.accel_builds,
-        backend,
-        device,
-        seconds: started.elapsed().as_secs_f64(),
-    };
-    report.files = write_table_files(&out_dir, &stem, &report.table, &done)?;
-    let t_write = t.elapsed().as_secs_f64();
-    let timing = |stage: &str, seconds| Timing {
-        stage: stage.to_string(),
-        seconds,
-    };
-    report.timings = vec![
-        timing("generate", t_generate),
-        timing("render", t_render),
-        timing("outputs", t_outputs),
-        timing("write_table", t_write),
-    ];
-    for s in stage_order {
-        let secs = stages[&s];
-        report.timings.push(timing(&s, secs));
-    }
-    Ok(report)
 }

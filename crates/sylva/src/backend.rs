@@ -97,3 +97,90 @@ pub fn vulkan(device: Option<&str>) -> anyhow::Result<sylva_vk::VulkanRenderer> 
     };
     made.map_err(|e| anyhow::anyhow!("the vulkan backend is unavailable: {e}"))
 }
+
+/// The devices of a sweep on several devices: `--device all` (every hardware ray-tracing GPU,
+/// or every usable ray-tracing device when there is none) or a comma-separated list of names
+/// or indices (`0,1,2,3`, `lavapipe,lavapipe`); `None` for a sweep on one device.
+///
+/// # Errors
+/// Several devices with `--backend cpu`, an empty list entry, or `all` with no usable device.
+pub fn sweep_devices(
+    backend: Backend,
+    device: Option<&str>,
+) -> anyhow::Result<Option<Vec<DeviceSelector>>> {
+    let Some(d) = device.map(str::trim) else {
+        return Ok(None);
+    };
+    let all = d.eq_ignore_ascii_case("all");
+    if !all && !d.contains(',') {
+        return Ok(None);
+    }
+    if backend == Backend::Cpu {
+        anyhow::bail!(
+            "--device {d}: a sweep on several devices needs --backend vulkan (or auto); the cpu \
+             renderer already uses every core"
+        );
+    }
+    if all {
+        let usable: Vec<sylva_vk::DeviceInfo> = sylva_vk::list_devices()
+            .map_err(|e| anyhow::anyhow!("--device all: {e}"))?
+            .into_iter()
+            .filter(|d| d.is_usable())
+            .collect();
+        let hardware: Vec<&sylva_vk::DeviceInfo> = usable
+            .iter()
+            .filter(|d| d.device_type != sylva_vk::DeviceType::Cpu)
+            .collect();
+        let chosen: Vec<&sylva_vk::DeviceInfo> = if hardware.is_empty() {
+            usable.iter().collect()
+        } else {
+            hardware
+        };
+        if chosen.is_empty() {
+            anyhow::bail!("--device all: no Vulkan ray-tracing device (see `sylva devices`)");
+        }
+        return Ok(Some(
+            chosen
+                .iter()
+                .map(|d| DeviceSelector::Index(d.index))
+                .collect(),
+        ));
+    }
+    let mut list = Vec::new();
+    for (i, part) in d.split(',').enumerate() {
+        let p = part.trim();
+        if p.is_empty() || p.eq_ignore_ascii_case("all") || p.eq_ignore_ascii_case("auto") {
+            anyhow::bail!(
+                "--device {d}: entry {} is `{p}`; give device names or indices from `sylva \
+                 devices`, e.g. `0,1` or `lavapipe,lavapipe`",
+                i + 1
+            );
+        }
+        list.push(DeviceSelector::parse(p));
+    }
+    Ok(Some(list))
+}
+
+/// One sweep worker per selector, each making its Vulkan renderer on its own thread.
+pub fn sweep_workers(devices: &[DeviceSelector]) -> Vec<sylva_sweep::Worker> {
+    devices
+        .iter()
+        .enumerate()
+        .map(|(i, sel)| {
+            let what = match sel {
+                DeviceSelector::Index(k) => format!("device {k}"),
+                DeviceSelector::Name(n) => format!("`{n}`"),
+                DeviceSelector::Auto => "auto".to_string(),
+            };
+            let sel = sel.clone();
+            sylva_sweep::Worker {
+                label: format!("worker {i} ({what})"),
+                make: Box::new(move || {
+                    sylva_vk::VulkanRenderer::new(sel)
+                        .map(|r| Box::new(r) as Box<dyn Renderer>)
+                        .map_err(|e| e.to_string())
+                }),
+            }
+        })
+        .collect()
+}

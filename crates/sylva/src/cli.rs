@@ -109,7 +109,7 @@ pub enum Command {
     },
     /// Run every point of the experiment's `sweep:` block into one table (docs/SWEEPS.md).
     #[command(
-        after_help = "Examples:\n  sylva sweep scenes/sweeps/lambertian-grid.yaml --backend cpu\n  sylva sweep scenes/sweeps/oasis-lut.yaml --shard 3/16 --output lut   (shards are 0-based)"
+        after_help = "Examples:\n  sylva sweep scenes/sweeps/lambertian-grid.yaml --backend cpu\n  sylva sweep scenes/sweeps/oasis-lut.yaml --shard 3/16 --output lut   (shards are 0-based)\n  sylva sweep scenes/sweeps/oasis-lut.yaml --device all   (one worker per GPU)"
     )]
     Sweep {
         /// The experiment file with a `sweep:` block.
@@ -123,6 +123,10 @@ pub enum Command {
         /// Rerun a shard even when it finished before.
         #[arg(long)]
         no_resume: bool,
+        /// Points per chunk of a sweep on several devices (`--device all` or a list); default
+        /// about 8 chunks per device, at most 64 points.
+        #[arg(long)]
+        chunk: Option<usize>,
         #[command(flatten)]
         render: RenderArgs,
     },

@@ -27,8 +27,16 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
             shard,
             images,
             no_resume,
+            chunk,
             render,
-        } => sweep(&experiment, shard.as_deref(), images, no_resume, &render),
+        } => sweep(
+            &experiment,
+            shard.as_deref(),
+            images,
+            no_resume,
+            chunk,
+            &render,
+        ),
         Command::SweepMerge { inputs, output } => sweep_merge(&inputs, output.as_deref()),
         Command::Figures(args) => crate::figures_cmd::run(&args),
         Command::Tree {
@@ -346,6 +354,7 @@ fn sweep(
     shard: Option<&str>,
     images: bool,
     no_resume: bool,
+    chunk: Option<usize>,
     args: &RenderArgs,
 ) -> anyhow::Result<()> {
     let sweep = sylva_sweep::load(path).map_err(|e| anyhow::anyhow!("{e}"))?;
@@ -355,7 +364,10 @@ fn sweep(
                 .map_err(|e| anyhow::anyhow!("--shard {s}: {e}"))
         })
         .transpose()?;
-    let mut chosen = backend::choose(args.backend, args.device.as_deref(), args.threads)?;
+    let devices = backend::sweep_devices(args.backend, args.device.as_deref())?;
+    if chunk == Some(0) {
+        anyhow::bail!("--chunk 0: a chunk holds at least one point");
+    }
     let bar = Bar::new(args.quiet);
     let points = sylva_sweep::PointsAsProgress(&bar);
     let mut info = RunInfo {
@@ -363,8 +375,7 @@ fn sweep(
         spp_override: args.spp,
         ..RunInfo::default()
     };
-    info.notes.append(&mut chosen.notes);
-    let opts = sylva_sweep::SweepOptions {
+    let mut opts = sylva_sweep::SweepOptions {
         output: args.output.clone(),
         shard,
         spp: args.spp,
@@ -372,10 +383,37 @@ fn sweep(
         resume: !no_resume,
         progress: &points,
         render_progress: &sylva_render::NoProgress,
-        info,
+        info: RunInfo::default(),
     };
-    let report = sylva_sweep::run_sweep(&sweep, chosen.renderer.as_mut(), &opts)
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let (report, backend_name) = match devices {
+        Some(devices) => {
+            let workers = backend::sweep_workers(&devices);
+            eprintln!(
+                "sweeping on {} devices: {}",
+                workers.len(),
+                workers
+                    .iter()
+                    .map(|w| w.label.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+            opts.info = info;
+            let r = sylva_sweep::run_sweep_on(&sweep, workers, &opts, chunk)
+                .map_err(|e| anyhow::anyhow!("{e}"))?;
+            (r, "vulkan")
+        }
+        None => {
+            let mut chosen = backend::choose(args.backend, args.device.as_deref(), args.threads)?;
+            info.notes.append(&mut chosen.notes);
+            opts.info = info;
+            let r = sylva_sweep::run_sweep(&sweep, chosen.renderer.as_mut(), &opts)
+                .map_err(|e| anyhow::anyhow!("{e}"))?;
+            (r, chosen.renderer.backend())
+        }
+    };
+    for note in &report.notes {
+        eprintln!("note: {note}");
+    }
     if report.skipped {
         println!(
             "shard already finished (resume): {}",
@@ -388,7 +426,7 @@ fn sweep(
         report.points.start,
         report.points.end,
         sweep.len(),
-        chosen.renderer.backend(),
+        backend_name,
         report.table.rows.len(),
         report.scene_builds,
         report.accel_builds,
