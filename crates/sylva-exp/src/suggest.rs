@@ -28,16 +28,30 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
     d[n][m]
 }
 
-/// The candidate closest to `word`, if it is close enough to be a likely typo (distance at most
-/// max(2, len/3)).
+/// The candidate closest to `word`, if it is close enough to be a likely typo: a candidate that
+/// differs only in case (`LAI` for `lai`) first, else the nearest by [`edit_distance`] between
+/// lower-cased words, at most max(2, len/3) (ties go to the nearest with case, then to the
+/// first candidate).
 pub fn closest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    let candidates: Vec<&'a str> = candidates.into_iter().collect();
+    let lower = word.to_lowercase();
+    if let Some(&c) = candidates
+        .iter()
+        .find(|&&c| c == word)
+        .or_else(|| candidates.iter().find(|c| c.to_lowercase() == lower))
+    {
+        return Some(c);
+    }
     let limit = (word.chars().count() / 3).max(2);
     candidates
         .into_iter()
-        .map(|c| (edit_distance(word, c), c))
-        .filter(|&(d, _)| d <= limit)
-        .min_by_key(|&(d, _)| d)
-        .map(|(_, c)| c)
+        .map(|c| {
+            let d = edit_distance(&lower, &c.to_lowercase());
+            (d, edit_distance(word, c), c)
+        })
+        .filter(|&(d, _, _)| d <= limit)
+        .min_by_key(|&(d, cased, _)| (d, cased))
+        .map(|(_, _, c)| c)
 }
 
 /// Adds "; did you mean `x`?" to serde's "unknown field `a`, expected one of `b`, `c`" and
@@ -82,6 +96,14 @@ mod tests {
         assert_eq!(edit_distance("lia", "lai"), 1);
         assert_eq!(closest("lia", ["lai", "count", "file"]), Some("lai"));
         assert_eq!(closest("zzzzzz", ["lai", "count"]), None);
+        // Case alone is no typo distance: `LAI` is `lai`, and case does not count in edits.
+        assert_eq!(closest("LAI", ["count", "lai", "file"]), Some("lai"));
+        assert_eq!(closest("Reflectence", ["reflectance"]), Some("reflectance"));
+        assert_eq!(closest("LIA", ["count", "lai"]), Some("lai"));
+        // An exact match with case wins over one differing in case only.
+        assert_eq!(closest("Spp", ["spp", "Spp"]), Some("Spp"));
+        let m = improve_serde_message("unknown field `LAI`, expected one of `count`, `lai`");
+        assert!(m.ends_with("did you mean `lai`?"), "{m}");
         let m = improve_serde_message(
             "unknown field `reflectence`, expected one of `reflectance`, `transmittance`",
         );
