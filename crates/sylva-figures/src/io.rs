@@ -1,56 +1,30 @@
-//! Atomic file output: write a temporary file beside the target, then rename it over the target.
+//! Atomic file output (the one rule of `sylva-atomic`) and output file names.
 
-use std::ffi::OsString;
 use std::fs;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
 
-/// Writes `bytes` to `path` atomically: readers see the old file or the whole new one, never a
-/// partial file.
-///
-/// The parent directory is created if missing. The temporary file is `.<name>.tmp-<pid>` in the
-/// same directory (so the rename stays on one file system) and is removed if writing fails.
+/// Writes `bytes` to `path` atomically and with the umask's mode
+/// ([`sylva_atomic::write_atomic`]): readers see the old file or the whole new one, never a
+/// partial file. The parent directory is created if missing.
 ///
 /// # Errors
 /// [`Error::Io`] naming the path when the directory cannot be created or the file cannot be
 /// written, synced or renamed.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let io_err = |p: &Path| {
-        let p = p.to_path_buf();
-        move |source| Error::Io { path: p, source }
-    };
-    let name = path.file_name().ok_or_else(|| Error::Io {
-        path: path.to_path_buf(),
-        source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "no file name"),
-    })?;
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    fs::create_dir_all(&dir).map_err(io_err(&dir))?;
-    let mut tmp_name = OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(format!(".tmp-{}", std::process::id()));
-    let tmp = dir.join(tmp_name);
-    let written = (|| {
-        let mut f = fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()
-    })();
-    if let Err(source) = written {
-        let _ = fs::remove_file(&tmp);
-        return Err(Error::Io { path: tmp, source });
-    }
-    if let Err(source) = fs::rename(&tmp, path) {
-        let _ = fs::remove_file(&tmp);
-        return Err(Error::Io {
-            path: path.to_path_buf(),
-            source,
-        });
-    }
-    Ok(())
+    fs::create_dir_all(&dir).map_err(|source| Error::Io {
+        path: dir.clone(),
+        source,
+    })?;
+    sylva_atomic::write_atomic(path, bytes).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// `stem` with `.ext` appended (not replacing any dot already in the stem's file name).
@@ -64,6 +38,7 @@ pub(crate) fn with_suffix(stem: &Path, ext: &str) -> PathBuf {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::ffi::OsString;
 
     #[test]
     fn writes_creates_parent_and_replaces() {

@@ -148,8 +148,8 @@ pub fn build(p: &TreeParams, seed: u64) -> Result<Mesh> {
 
 /// Writes `mesh` as a Wavefront OBJ: one `usemtl NAME` group per material (names from
 /// `materials`, indexed by the mesh's material indices), and beside it a `.mtl` library with
-/// those names (grey placeholders) so OBJ readers keep the names. Each file is written to a
-/// temporary file first and renamed, so a failed write leaves no partial file.
+/// those names (grey placeholders) so OBJ readers keep the names. Both files are written
+/// atomically ([`sylva_atomic::write_atomic`]), so a failed write leaves no partial file.
 ///
 /// # Errors
 /// A material index without a name, or a write failure (names the file).
@@ -169,24 +169,20 @@ pub fn write_obj(mesh: &Mesh, materials: &[String], path: &Path) -> Result<()> {
         .iter()
         .map(|m| format!("newmtl {m}\nKd 0.5 0.5 0.5\n"))
         .collect();
-    let mtl_tmp = path.with_extension("mtl.partial");
     let mio = |source| Error::Io {
         path: mtl.clone(),
         source,
     };
-    std::fs::write(&mtl_tmp, mtl_text).map_err(mio)?;
-    std::fs::rename(&mtl_tmp, &mtl).map_err(mio)?;
+    sylva_atomic::write_atomic(&mtl, mtl_text.as_bytes()).map_err(mio)?;
     let io = |source| Error::Io {
         path: path.to_path_buf(),
         source,
     };
-    let tmp = path.with_extension("obj.partial");
     let mtl_name = mtl
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let mut w = std::io::BufWriter::new(std::fs::File::create(&tmp).map_err(io)?);
-    let mut body = || -> std::io::Result<()> {
+    let body = |w: &mut dyn Write| -> std::io::Result<()> {
         writeln!(
             w,
             "# Sylva {} ({} triangles)",
@@ -218,11 +214,9 @@ pub fn write_obj(mesh: &Mesh, materials: &[String], path: &Path) -> Result<()> {
                 }
             }
         }
-        w.flush()
+        Ok(())
     };
-    body().map_err(io)?;
-    drop(w);
-    std::fs::rename(&tmp, path).map_err(io)
+    sylva_atomic::write_atomic_with(path, body).map_err(io)
 }
 
 #[cfg(test)]

@@ -51,7 +51,6 @@ use crate::{Error, Instance, Material, Mesh, Optics, Result, Scene, Temperature,
 use glam::{Affine3A, DMat3, DQuat, DVec3, Mat3A, Quat, Vec3, Vec3A};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The version of the Sylva extras written by this build; files with a newer version are
@@ -79,15 +78,15 @@ const ARRAY_BUFFER: u32 = 34962;
 const ELEMENT_ARRAY_BUFFER: u32 = 34963;
 const TRIANGLES: u32 = 4;
 
-/// Writes `scene` to `path` as a `.glb`, atomically: the bytes go to a temporary file in the
-/// same directory, which is then renamed over `path`.
+/// Writes `scene` to `path` as a `.glb`, atomically and with the umask's mode
+/// ([`sylva_atomic::write_atomic`]).
 ///
 /// # Errors
 /// [`Error::Invalid`] if the scene fails [`Scene::validate`], has a non-finite temperature or a
 /// sheared transform; [`Error::Io`] if the file cannot be written.
 pub fn write(scene: &Scene, path: &Path) -> Result<()> {
     let bytes = to_bytes(scene)?;
-    write_atomic(path, &bytes).map_err(|source| Error::Io {
+    sylva_atomic::write_atomic(path, &bytes).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })
@@ -766,38 +765,6 @@ fn assemble(json: &[u8], bin: &[u8]) -> Result<Vec<u8>> {
     }
     debug_assert_eq!(out.len(), total);
     Ok(out)
-}
-
-/// Writes through a uniquely named temporary file beside `path`, then renames it over `path`.
-fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    use std::sync::atomic::{AtomicU64, Ordering};
-    static SEQ: AtomicU64 = AtomicU64::new(0);
-    let name = path.file_name().ok_or_else(|| {
-        std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            "the path has no file name",
-        )
-    })?;
-    let tmp = path.with_file_name(format!(
-        ".{}.{}-{}.tmp",
-        name.to_string_lossy(),
-        std::process::id(),
-        SEQ.fetch_add(1, Ordering::Relaxed)
-    ));
-    let result = (|| {
-        let mut f = std::fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        drop(f);
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
 }
 
 // ---------------------------------------------------------------------------------------------
