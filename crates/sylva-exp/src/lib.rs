@@ -30,5 +30,7 @@ pub use experiment::{
     Placement, SceneReport, TreeList, Variants,
 };
 pub use limits::{Limits, LimitsDef};
-pub use output::{band_mean_value, write_outputs, OutputReport, Quantity, RunInfo, SummaryRow};
+pub use output::{
+    anisotropy_rows, band_mean_value, write_outputs, OutputReport, Quantity, RunInfo, SummaryRow,
+};
 pub use run::{render_scene, run, RunOptions, RunReport};

@@ -177,6 +177,32 @@ pub fn band_mean_value(table: Option<&PlanckTable>, m: f64, e: f64) -> (Quantity
     }
 }
 
+/// The directional-anisotropy rows (`da`: BT minus the mean BT over the views) of band `band`
+/// from a sensor's summary rows, one per `bt` row, in order. Var(BT_i − mean) = σ_i² (1 − 2/n)
+/// + Σ σ_j² / n² for independent views; a NaN error (one sample per pixel) stays NaN.
+pub fn anisotropy_rows(rows: &[SummaryRow], band: &str) -> Vec<SummaryRow> {
+    let bt_rows: Vec<&SummaryRow> = rows
+        .iter()
+        .filter(|r| r.quantity == Quantity::Bt && r.band == band)
+        .collect();
+    let n = bt_rows.len() as f64;
+    let mean = bt_rows.iter().map(|r| r.value).sum::<f64>() / n;
+    let sum_var: f64 = bt_rows.iter().map(|r| r.stderr * r.stderr).sum();
+    bt_rows
+        .into_iter()
+        .map(|r| {
+            let var = r.stderr * r.stderr * (1.0 - 2.0 / n) + sum_var / (n * n);
+            SummaryRow {
+                quantity: Quantity::Da,
+                value: r.value - mean,
+                // Rounding can take the variance just below 0; NaN < 0 is false, so NaN stays.
+                stderr: if var < 0.0 { 0.0 } else { var.sqrt() },
+                ..r.clone()
+            }
+        })
+        .collect()
+}
+
 fn band_products(
     name: &str,
     img: &sylva_render::BandImage,
@@ -616,7 +642,8 @@ pub fn write_outputs(
         let (target, achieved, met) = match &sensor.stderr_target {
             Some(t) => {
                 let err = rounds::achieved_error_in(&tables, &v.bands, t.per_pixel);
-                let met = rounds::target_met_in(t, &tables, &err);
+                // One sample gives no error estimate (NaN), so no target is known to be met.
+                let met = v.spp > 1 && rounds::target_met_in(t, &tables, &err);
                 let by_band: BTreeMap<String, f64> = names
                     .iter()
                     .zip(&err)
@@ -842,24 +869,8 @@ pub fn write_outputs(
                 if tables[b].is_none() {
                     continue;
                 }
-                let bt_rows: Vec<SummaryRow> = summary[first_row..]
-                    .iter()
-                    .filter(|r| r.quantity == Quantity::Bt && r.band == names[b])
-                    .cloned()
-                    .collect();
-                let n = bt_rows.len() as f64;
-                let mean = bt_rows.iter().map(|r| r.value).sum::<f64>() / n;
-                let sum_var: f64 = bt_rows.iter().map(|r| r.stderr * r.stderr).sum();
-                for r in bt_rows {
-                    // Var(BT_i − mean) = σ_i² (1 − 2/n) + Σ σ_j² / n² for independent views.
-                    let var = r.stderr * r.stderr * (1.0 - 2.0 / n) + sum_var / (n * n);
-                    summary.push(SummaryRow {
-                        quantity: Quantity::Da,
-                        value: r.value - mean,
-                        stderr: var.max(0.0).sqrt(),
-                        ..r
-                    });
-                }
+                let da = anisotropy_rows(&summary[first_row..], names[b]);
+                summary.extend(da);
             }
         }
         sensors_json.push(SensorJson {

@@ -27,7 +27,9 @@ pub const fn sum_a(b: usize) -> usize {
 }
 
 /// The 1 × 1 band images (estimate and standard error) of one direction from its sums over
-/// `cells` cells of `spp` samples each; `get(cell, q)` returns sum `q` of that cell.
+/// `cells` cells of `spp` samples each; `get(cell, q)` returns sum `q` of that cell. With one
+/// sample per cell the within-cell variances, hence the error, cannot be estimated: it is NaN
+/// (the estimate is then the plain mean of A), as in [`BandImage::from_sums`].
 pub fn direction_bands(
     n_bands: usize,
     cells: usize,
@@ -35,7 +37,8 @@ pub fn direction_bands(
     get: impl Fn(usize, usize) -> f64,
 ) -> Vec<BandImage> {
     let s = spp as f64;
-    // Sample (co)variance within a cell from sums; 0 with a single sample, as BandImage.
+    // Sample (co)variance within a cell from sums; 0 with a single sample (c = 0 then, and the
+    // error is NaN below).
     let cov = |sxy: f64, sx: f64, sy: f64| {
         if spp > 1 {
             (sxy - sx * sy / s) / (s - 1.0)
@@ -67,9 +70,10 @@ pub fn direction_bands(
                 var += (var_a - 2.0 * k * cov_ab + k * k * var_b).max(0.0) / s;
             }
             let n = cells as f64;
+            let stderr = if spp > 1 { var.sqrt() / n } else { f64::NAN };
             BandImage {
                 mean: vec![(total / (n * s)) as f32],
-                stderr: vec![(var.sqrt() / n) as f32],
+                stderr: vec![stderr as f32],
             }
         })
         .collect()
@@ -123,5 +127,16 @@ mod tests {
         // mean(A) − μ · mean(B) = μ whatever the B drawn.
         assert!((img.mean[0] as f64 - mu).abs() < 1e-6, "{:?}", img);
         assert!(img.stderr[0] < 1e-6, "{:?}", img);
+    }
+
+    /// One sample per cell: the plain mean of A (no control coefficient can be estimated) and a
+    /// NaN error, never 0.
+    #[test]
+    fn one_sample_per_cell_has_no_error() {
+        // Cells with the single samples (A, B) = (2, 0.5) and (4, −0.5).
+        let sums = [[0.5, 0.25, 2.0, 4.0, 1.0], [-0.5, 0.25, 4.0, 16.0, -2.0]];
+        let img = &direction_bands(1, 2, 1, |c, q| sums[c][q])[0];
+        assert_eq!(img.mean[0], 3.0);
+        assert!(img.stderr[0].is_nan(), "{:?}", img);
     }
 }

@@ -16,7 +16,8 @@ pub struct BandImage {
 
 impl BandImage {
     /// Mean and standard error from per-pixel sums of `n` samples and of their squares; pixels
-    /// flagged in `nodata` become NaN.
+    /// flagged in `nodata` become NaN. With one sample (`n` = 1) the standard error cannot be
+    /// estimated and is NaN (not 0), as is every error derived from it.
     pub fn from_sums(sum: &[f64], sum_sq: &[f64], n: u32, nodata: &[bool]) -> BandImage {
         let nf = n as f64;
         let mut mean = Vec::with_capacity(sum.len());
@@ -31,7 +32,7 @@ impl BandImage {
             let var = if n > 1 {
                 ((sum_sq[i] - nf * m * m) / (nf - 1.0)).max(0.0)
             } else {
-                0.0
+                f64::NAN
             };
             mean.push(m as f32);
             stderr.push((var / nf).sqrt() as f32);
@@ -40,7 +41,8 @@ impl BandImage {
     }
 
     /// The image mean over valid pixels and its standard error, sqrt(Σ σ_p²) / N, treating
-    /// pixels as independent estimates. Returns (NaN, NaN) when no pixel is valid.
+    /// pixels as independent estimates. Returns (NaN, NaN) when no pixel is valid; the error is
+    /// NaN when a valid pixel's is (one sample per pixel).
     pub fn image_mean(&self) -> (f64, f64) {
         let mut s = 0.0f64;
         let mut v = 0.0f64;
@@ -122,5 +124,22 @@ mod tests {
         .image_mean();
         assert_eq!(m, 2.0);
         assert!((e - 0.25).abs() < 1e-7);
+    }
+
+    /// One sample per pixel gives a mean but no variance: the error is NaN, never 0, and so is
+    /// the image mean's; no-data pixels stay out of both.
+    #[test]
+    fn one_sample_has_no_standard_error() {
+        let img = BandImage::from_sums(
+            &[0.25, 0.5, 9.0],
+            &[0.0625, 0.25, 81.0],
+            1,
+            &[false, false, true],
+        );
+        assert_eq!(&img.mean[..2], &[0.25, 0.5]);
+        assert!(img.stderr.iter().all(|e| e.is_nan()), "{:?}", img.stderr);
+        let (m, e) = img.image_mean();
+        assert_eq!(m, 0.375);
+        assert!(e.is_nan(), "{e}");
     }
 }

@@ -12,7 +12,10 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use sylva_exp::schema::SceneDef;
-use sylva_exp::{band_mean_value, write_atomic, Experiment, Object, Quantity, RunInfo, SummaryRow};
+use sylva_exp::{
+    anisotropy_rows, band_mean_value, write_atomic, Experiment, Object, Quantity, RunInfo,
+    SummaryRow,
+};
 use sylva_optics::thermal::{band_centre_temperature, planck_dt, PlanckTable};
 use sylva_render::{BandKind, NoProgress, Progress, Render, Renderer, Timing};
 use sylva_scene::{Scene, Tile};
@@ -298,24 +301,8 @@ pub(crate) fn summary_rows_cached(
                 if t.is_none() {
                     continue;
                 }
-                let name = &exp.bands[b].name;
-                let bt_rows: Vec<SummaryRow> = summary[first_row..]
-                    .iter()
-                    .filter(|r| r.quantity == Quantity::Bt && r.band == *name)
-                    .cloned()
-                    .collect();
-                let n = bt_rows.len() as f64;
-                let mean = bt_rows.iter().map(|r| r.value).sum::<f64>() / n;
-                let sum_var: f64 = bt_rows.iter().map(|r| r.stderr * r.stderr).sum();
-                for r in bt_rows {
-                    let var = r.stderr * r.stderr * (1.0 - 2.0 / n) + sum_var / (n * n);
-                    summary.push(SummaryRow {
-                        quantity: Quantity::Da,
-                        value: r.value - mean,
-                        stderr: var.max(0.0).sqrt(),
-                        ..r
-                    });
-                }
+                let da = anisotropy_rows(&summary[first_row..], &exp.bands[b].name);
+                summary.extend(da);
             }
         }
     }

@@ -193,14 +193,14 @@ fn run(path: &Path, scene_file: Option<&Path>, args: &RenderArgs) -> anyhow::Res
     );
     for row in &report.outputs.summary {
         println!(
-            "  {:<16} vz {:>5.1} va {:>6.1}  {:<5} {:<3} {:>10.5} ± {:.5}",
+            "  {:<16} vz {:>5.1} va {:>6.1}  {:<5} {:<3} {:>10.5} ± {}",
             row.sensor,
             row.view_zenith,
             row.view_azimuth,
             row.band,
             row.quantity.as_str(),
             row.value,
-            row.stderr
+            format_stderr(row.stderr)
         );
     }
     if report.outputs.nodata > 0 {
@@ -210,6 +210,16 @@ fn run(path: &Path, scene_file: Option<&Path>, args: &RenderArgs) -> anyhow::Res
         );
     }
     Ok(())
+}
+
+/// A standard error as `sylva run` prints it: `0.00123`, or `n/a` where it could not be
+/// estimated (NaN: one sample per pixel, docs/EXPERIMENTS.md).
+fn format_stderr(e: f64) -> String {
+    if e.is_finite() {
+        format!("{e:.5}")
+    } else {
+        "n/a".into()
+    }
 }
 
 fn validate(path: &Path) -> anyhow::Result<()> {
