@@ -17,6 +17,7 @@ mod error;
 pub mod experiment;
 pub mod limits;
 pub mod output;
+mod provenance;
 pub mod quicklook;
 pub mod run;
 pub mod schema;

@@ -191,3 +191,83 @@ fn a_periodic_terrain_with_mismatched_edges_is_refused() {
     };
     dem_scene("periodic", bump).expect("matching edges build");
 }
+
+/// The scene-file check of `sylva render --scene`: its own provenance passes silently, none is a
+/// note, other objects are an error at `scene.objects` (a note with `force`), and an edited
+/// material is a note naming it.
+#[test]
+fn a_scene_is_checked_against_the_experiment_it_came_from() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = dir.path().join("exp.yaml");
+    let yaml = BASE.replace("    - name: explicit\n      leaf_cloud: {file: leaves.def, offset: [0, 0, 1], material: leaf}\n      placement: {file: trees.csv}\n", "");
+    assert!(!yaml.contains("explicit"));
+    std::fs::write(&file, &yaml).expect("write");
+    let exp = sylva_exp::load(&file).expect("valid");
+    let scene = exp.build_scene().expect("builds");
+    let glb = std::path::Path::new("s.glb");
+    let own = exp.provenance();
+    assert_eq!(own.objects, vec!["crown".to_string()]);
+    assert_eq!(own.experiment_hash, exp.hash);
+    let check = |p: Option<&sylva_scene::glb::Provenance>, force| {
+        exp.check_scene_origin(&scene, p, glb, force)
+    };
+    assert_eq!(
+        check(Some(&own), false).expect("own scene"),
+        Vec::<String>::new()
+    );
+    let none = check(None, false).expect("unrecorded");
+    assert_eq!(none.len(), 1);
+    assert!(
+        none[0].contains("does not record the experiment"),
+        "{none:?}"
+    );
+
+    let other = sylva_scene::glb::Provenance {
+        experiment: "forest".into(),
+        experiment_hash: "00".into(),
+        objects: vec!["trees".into()],
+    };
+    let err = check(Some(&other), false)
+        .expect_err("foreign objects")
+        .to_string();
+    assert!(err.contains("exp.yaml:"), "{err}");
+    assert!(
+        err.contains(": scene.objects: the scene file s.glb"),
+        "{err}"
+    );
+    assert!(
+        err.contains("experiment `forest` (objects `trees`), not from this experiment"),
+        "{err}"
+    );
+    assert!(err.contains("(objects `crown`)"), "{err}");
+    let forced = check(Some(&other), true).expect("forced");
+    assert!(
+        forced[0].starts_with("--force: the scene file s.glb"),
+        "{forced:?}"
+    );
+
+    let edited = sylva_scene::glb::Provenance {
+        experiment_hash: "ff".repeat(32),
+        ..own.clone()
+    };
+    let notes = check(Some(&edited), false).expect("edited");
+    assert_eq!(notes.len(), 1, "{notes:?}");
+    assert!(
+        notes[0].contains("another version of this experiment"),
+        "{notes:?}"
+    );
+    let mut repainted = scene.clone();
+    repainted.materials[1]
+        .optics
+        .get_mut("red")
+        .expect("red optics")
+        .reflectance = 0.2;
+    let notes = exp
+        .check_scene_origin(&repainted, Some(&own), glb, false)
+        .expect("repainted");
+    assert_eq!(notes.len(), 1, "{notes:?}");
+    assert!(
+        notes[0].contains("other materials than the experiment (`leaf`)"),
+        "{notes:?}"
+    );
+}

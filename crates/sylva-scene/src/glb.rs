@@ -34,7 +34,9 @@
 //! - **Sylva's own data** sits in `asset.extras.sylva` as JSON: the format `version`
 //!   ([`FORMAT_VERSION`]), the tile and boundary, `ground_mesh`, the materials (per-band ρ and τ,
 //!   temperatures) and, per Sylva mesh, its name and the indices of its positions accessor, glTF
-//!   mesh and node. Floating-point values are written so that they read back bit for bit.
+//!   mesh and node. Floating-point values are written so that they read back bit for bit. A
+//!   scene generated from an experiment also records its [`Provenance`] there (`provenance`:
+//!   the experiment's name, file hash and object names), which readers of older files lack.
 //!
 //! Ghost instances are not stored: [`Scene::traced_instances`] derives them from the tile.
 //!
@@ -85,7 +87,19 @@ const TRIANGLES: u32 = 4;
 /// [`Error::Invalid`] if the scene fails [`Scene::validate`], has a non-finite temperature or a
 /// sheared transform; [`Error::Io`] if the file cannot be written.
 pub fn write(scene: &Scene, path: &Path) -> Result<()> {
-    let bytes = to_bytes(scene)?;
+    write_with_provenance(scene, None, path)
+}
+
+/// [`write()`], recording where the scene came from (`asset.extras.sylva.provenance`).
+///
+/// # Errors
+/// As [`write()`].
+pub fn write_with_provenance(
+    scene: &Scene,
+    provenance: Option<&Provenance>,
+    path: &Path,
+) -> Result<()> {
+    let bytes = to_bytes_with_provenance(scene, provenance)?;
     sylva_atomic::write_atomic(path, &bytes).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
@@ -99,6 +113,14 @@ pub fn write(scene: &Scene, path: &Path) -> Result<()> {
 /// [`Error::Invalid`] if the scene fails [`Scene::validate`], has a non-finite temperature, a
 /// sheared transform or is too large for a GLB container (4 GiB).
 pub fn to_bytes(scene: &Scene) -> Result<Vec<u8>> {
+    to_bytes_with_provenance(scene, None)
+}
+
+/// [`to_bytes`], recording where the scene came from.
+///
+/// # Errors
+/// As [`to_bytes`].
+pub fn to_bytes_with_provenance(scene: &Scene, provenance: Option<&Provenance>) -> Result<Vec<u8>> {
     scene.validate()?;
     for m in &scene.materials {
         if let Some(t) = m.temperature {
@@ -110,7 +132,7 @@ pub fn to_bytes(scene: &Scene) -> Result<Vec<u8>> {
             }
         }
     }
-    let (json, bin) = encode(scene)?;
+    let (json, bin) = encode(scene, provenance)?;
     assemble(&json, &bin)
 }
 
@@ -120,6 +142,15 @@ pub fn to_bytes(scene: &Scene) -> Result<Vec<u8>> {
 /// [`Error::Io`] if the file cannot be read; [`Error::Format`], naming the file and the problem,
 /// if it is not a valid Sylva scene file.
 pub fn read(path: &Path) -> Result<Scene> {
+    read_with_provenance(path).map(|(scene, _)| scene)
+}
+
+/// [`read()`], with where the scene came from when the file records it (`None` for files of
+/// older versions and hand-made ones).
+///
+/// # Errors
+/// As [`read()`].
+pub fn read_with_provenance(path: &Path) -> Result<(Scene, Option<Provenance>)> {
     let bytes = std::fs::read(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
@@ -135,10 +166,30 @@ pub fn read(path: &Path) -> Result<Scene> {
 /// # Errors
 /// [`Error::Format`] describing the problem if the bytes are not a valid Sylva scene file.
 pub fn from_bytes(bytes: &[u8]) -> Result<Scene> {
+    from_bytes_with_provenance(bytes).map(|(scene, _)| scene)
+}
+
+/// [`from_bytes`], with the recorded [`Provenance`] if any.
+///
+/// # Errors
+/// As [`from_bytes`].
+pub fn from_bytes_with_provenance(bytes: &[u8]) -> Result<(Scene, Option<Provenance>)> {
     decode(bytes).map_err(|reason| Error::Format {
         path: PathBuf::from("<memory>"),
         reason,
     })
+}
+
+/// Where a scene file came from: the experiment that generated it, as `sylva generate` records
+/// it, so that rendering it with another experiment can be noticed.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Provenance {
+    /// The experiment's name.
+    pub experiment: String,
+    /// BLAKE3 (hex) of the experiment file's bytes.
+    pub experiment_hash: String,
+    /// The experiment's object names, in file order.
+    pub objects: Vec<String>,
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -319,6 +370,9 @@ struct SylvaExtras {
     /// Accessor with the node of each instance, when instances are not grouped by node.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     instance_order: Option<u32>,
+    /// The experiment the scene was generated from, when recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    provenance: Option<Provenance>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -546,7 +600,7 @@ fn bits(a: &Affine3A) -> [u32; 12] {
     a.to_cols_array().map(f32::to_bits)
 }
 
-fn encode(scene: &Scene) -> Result<(Vec<u8>, Vec<u8>)> {
+fn encode(scene: &Scene, provenance: Option<&Provenance>) -> Result<(Vec<u8>, Vec<u8>)> {
     let mut bin = BinBuilder::default();
     let mut gltf_meshes = Vec::new();
     let mut mesh_json = Vec::with_capacity(scene.meshes.len());
@@ -685,6 +739,7 @@ fn encode(scene: &Scene) -> Result<(Vec<u8>, Vec<u8>)> {
             .collect(),
         meshes: mesh_json,
         instance_order,
+        provenance: provenance.cloned(),
     };
     let extras = serde_json::to_value(&extras)
         .map_err(|e| Error::Invalid(format!("cannot encode the Sylva extras: {e}")))?;
@@ -1042,7 +1097,7 @@ fn ungroup<T>(groups: Vec<Vec<T>>, order: Option<Vec<u32>>, what: &str) -> Res<V
         .collect()
 }
 
-fn decode(bytes: &[u8]) -> Res<Scene> {
+fn decode(bytes: &[u8]) -> Res<(Scene, Option<Provenance>)> {
     let (json, bin) = split_glb(bytes)?;
     let root: Root = serde_json::from_slice(json).map_err(|e| format!("JSON chunk: {e}"))?;
     if !root.asset.version.starts_with("2.") {
@@ -1248,7 +1303,7 @@ fn decode(bytes: &[u8]) -> Res<Scene> {
         ground_mesh: extras.ground_mesh,
     };
     scene.validate().map_err(|e| e.to_string())?;
-    Ok(scene)
+    Ok((scene, extras.provenance))
 }
 
 /// The transforms of one instancing node: the exact linear part where stored, else TRS.

@@ -48,6 +48,29 @@ fn sample_scene_round_trips_exactly_through_a_file() {
 }
 
 #[test]
+fn provenance_round_trips_and_is_absent_unless_written() {
+    let scene = sample_scene();
+    let prov = glb::Provenance {
+        experiment: "oasis".into(),
+        experiment_hash: "ab12".into(),
+        objects: vec!["poplars".into(), "corn".into()],
+    };
+    let bytes = glb::to_bytes_with_provenance(&scene, Some(&prov)).unwrap();
+    let (back, got) = glb::from_bytes_with_provenance(&bytes).unwrap();
+    assert_eq!(back, scene);
+    assert_eq!(got, Some(prov));
+    let (json, _) = split(&bytes);
+    assert_eq!(
+        json["asset"]["extras"]["sylva"]["provenance"]["objects"][1],
+        "corn"
+    );
+    // Without it the file is the one `to_bytes` writes, and reads back with none.
+    let plain = glb::to_bytes_with_provenance(&scene, None).unwrap();
+    assert_eq!(plain, glb::to_bytes(&scene).unwrap());
+    assert_eq!(glb::from_bytes_with_provenance(&plain).unwrap().1, None);
+}
+
+#[test]
 fn sample_scene_uses_the_order_accessors() {
     // The fixture interleaves materials within the crown and meshes among the instances, so
     // both order accessors are exercised; check that they are really there.
