@@ -40,7 +40,9 @@ pub use block::{latin_hypercube, Combine, Parameter, Source, MAX_POINTS, RESERVE
 pub use error::{Error, Result};
 pub use keypath::KeyPath;
 pub use merge::{merge, MergeReport};
-pub use progress::{eta, format_progress, rate, NoSweepProgress, PointsAsProgress, SweepProgress};
+pub use progress::{
+    eta, format_eta, format_progress, rate, NoSweepProgress, PointsAsProgress, SweepProgress,
+};
 pub use run::{
     point_dir, read_done, run_sweep, stem, summary_rows, sweep_hash, table_rows, DoneFile,
     SweepOptions, SweepReport, ACCEL_STAGES,

@@ -43,10 +43,10 @@ pub fn eta(done: usize, total: usize, elapsed: Duration) -> Option<Duration> {
     ))
 }
 
-/// One line of progress: `17/100 points, 3.40 points/s, ETA 24 s`.
-pub fn format_progress(done: usize, total: usize, elapsed: Duration) -> String {
-    let r = rate(done, elapsed);
-    let eta = match eta(done, total, elapsed) {
+/// The time left as progress lines show it: `ETA 24 s`, `ETA 1m00s`, `ETA 2h03m`, or
+/// `ETA unknown` (`None`).
+pub fn format_eta(eta: Option<Duration>) -> String {
+    match eta {
         None => "ETA unknown".to_string(),
         Some(d) => {
             let s = d.as_secs_f64().round() as u64;
@@ -58,7 +58,13 @@ pub fn format_progress(done: usize, total: usize, elapsed: Duration) -> String {
                 format!("ETA {s} s")
             }
         }
-    };
+    }
+}
+
+/// One line of progress: `17/100 points, 3.40 points/s, ETA 24 s`.
+pub fn format_progress(done: usize, total: usize, elapsed: Duration) -> String {
+    let r = rate(done, elapsed);
+    let eta = format_eta(eta(done, total, elapsed));
     format!("{done}/{total} points, {r:.2} points/s, {eta}")
 }
 

@@ -1,6 +1,7 @@
 //! Command-line arguments.
 
 use crate::backend::Backend;
+use crate::progress::ProgressMode;
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 
@@ -51,6 +52,9 @@ pub enum Command {
         /// A scene written by `sylva generate` to render instead of generating one.
         #[arg(long)]
         scene: Option<PathBuf>,
+        /// Render a scene file generated from another experiment (other object names) anyway.
+        #[arg(long, requires = "scene")]
+        force: bool,
         #[command(flatten)]
         render: RenderArgs,
     },
@@ -174,6 +178,9 @@ pub enum Command {
         /// Add a thermal band (TIR, 8–14 µm) to red + NIR: the cost of a TIR band.
         #[arg(long)]
         tir: bool,
+        /// Progress: a bar on a terminal, plain lines elsewhere (auto), or bar, lines, none.
+        #[arg(long, value_enum, default_value_t = ProgressMode::Auto)]
+        progress: ProgressMode,
     },
 }
 
@@ -195,7 +202,11 @@ pub struct RenderArgs {
     /// CPU threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
-    /// No progress bar.
+    /// Progress: a bar on a terminal, plain lines elsewhere (a log, a pipe: the first and last
+    /// of each stage, one per tenth at most every 10 s between), or always bar, lines or none.
+    #[arg(long, value_enum, default_value_t = ProgressMode::Auto)]
+    pub progress: ProgressMode,
+    /// No progress (`--progress none`).
     #[arg(short, long)]
     pub quiet: bool,
 }

@@ -2,11 +2,11 @@
 
 use crate::backend;
 use crate::cli::{Cli, Command, RenderArgs};
-use crate::progress::Bar;
+use crate::progress::{ProgressMode, Reporter};
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use sylva_exp::{Experiment, RunInfo, RunOptions, RunReport};
+use sylva_exp::{Experiment, RunInfo, RunOptions, RunReport, SceneReport};
 use sylva_render::Timing;
 use sylva_scene::{Scene, SceneStats};
 
@@ -17,9 +17,10 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Render {
             experiment,
             scene,
+            force,
             render,
-        } => run(&experiment, scene.as_deref(), &render),
-        Command::Run { experiment, render } => run(&experiment, None, &render),
+        } => run(&experiment, scene.as_deref(), force, &render),
+        Command::Run { experiment, render } => run(&experiment, None, false, &render),
         Command::Validate { experiment } => validate(&experiment),
         Command::Devices => devices(),
         Command::Sweep {
@@ -84,6 +85,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
             device,
             output,
             tir,
+            progress,
         } => crate::commands::bench(
             &trees,
             &backend,
@@ -93,12 +95,22 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
             device.as_deref(),
             output.as_deref(),
             tir,
+            progress,
         ),
     }
 }
 
 fn load(path: &Path) -> anyhow::Result<Experiment> {
     sylva_exp::load(path).map_err(|e| anyhow::anyhow!("{e}"))
+}
+
+/// The generation statistics that `generate` and `run` print: the generators' report (achieved
+/// LAI and the like, per object) and the scene's sizes.
+fn print_generation(report: &SceneReport, scene: &Scene) {
+    for line in report.lines() {
+        println!("{line}");
+    }
+    print_stats(&scene.stats());
 }
 
 fn print_stats(stats: &SceneStats) {
@@ -121,16 +133,13 @@ fn generate(path: &Path, output: Option<PathBuf>) -> anyhow::Result<()> {
         .build_scene_with_report()
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     let generated = t.elapsed().as_secs_f64();
-    for line in report.lines() {
-        println!("{line}");
-    }
     let file = output.unwrap_or_else(|| exp.output.join("scene.glb"));
     if let Some(dir) = file.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    sylva_scene::glb::write(&scene, &file)
+    sylva_scene::glb::write_with_provenance(&scene, Some(&exp.provenance()), &file)
         .with_context(|| format!("writing {}", file.display()))?;
-    print_stats(&scene.stats());
+    print_generation(&report, &scene);
     println!(
         "generated in {generated:.2} s, written to {}",
         file.display()
@@ -138,7 +147,12 @@ fn generate(path: &Path, output: Option<PathBuf>) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn run(path: &Path, scene_file: Option<&Path>, args: &RenderArgs) -> anyhow::Result<()> {
+fn run(
+    path: &Path,
+    scene_file: Option<&Path>,
+    force: bool,
+    args: &RenderArgs,
+) -> anyhow::Result<()> {
     let t = Instant::now();
     let exp = load(path)?;
     let mut info = RunInfo {
@@ -153,32 +167,42 @@ fn run(path: &Path, scene_file: Option<&Path>, args: &RenderArgs) -> anyhow::Res
     let scene: Scene = match scene_file {
         Some(f) => {
             let t = Instant::now();
-            let s = sylva_scene::glb::read(f)
+            let (s, recorded) = sylva_scene::glb::read_with_provenance(f)
                 .with_context(|| format!("reading scene {}", f.display()))?;
             info.timings.push(Timing {
                 stage: "read_scene".into(),
                 seconds: t.elapsed().as_secs_f64(),
             });
             info.scene_file = Some(f.to_path_buf());
+            let notes = exp
+                .check_scene_origin(&s, recorded.as_ref(), f, force)
+                .map_err(|e| anyhow::anyhow!("{e}"))?;
+            for note in notes {
+                eprintln!("warning: {note}");
+                info.notes.push(note);
+            }
             s
         }
         None => {
             let t = Instant::now();
-            let s = exp.build_scene().map_err(|e| anyhow::anyhow!("{e}"))?;
+            let (s, report) = exp
+                .build_scene_with_report()
+                .map_err(|e| anyhow::anyhow!("{e}"))?;
             info.timings.push(Timing {
                 stage: "generate".into(),
                 seconds: t.elapsed().as_secs_f64(),
             });
+            print_generation(&report, &s);
             s
         }
     };
     let mut chosen = backend::choose(args.backend, args.device.as_deref(), args.threads)?;
     info.notes.append(&mut chosen.notes);
-    let bar = Bar::new(args.quiet);
+    let progress = Reporter::new(args.progress, args.quiet);
     let opts = RunOptions {
         output: args.output.clone(),
         spp: args.spp,
-        progress: &bar,
+        progress: &progress,
         info,
     };
     let report: RunReport = sylva_exp::render_scene(&exp, &scene, chosen.renderer.as_mut(), &opts)
@@ -281,8 +305,9 @@ fn bench(
     device: Option<&str>,
     output: Option<&Path>,
     tir: bool,
+    progress: ProgressMode,
 ) -> anyhow::Result<()> {
-    let bar = Bar::new(false);
+    let bar = Reporter::new(progress, false);
     let mut rows = Vec::new();
     let mut renderers: Vec<BenchRenderer> = Vec::new();
     for name in backends {
@@ -366,8 +391,8 @@ fn sweep(
         })
         .transpose()?;
     let mut chosen = backend::choose(args.backend, args.device.as_deref(), args.threads)?;
-    let bar = Bar::new(args.quiet);
-    let points = sylva_sweep::PointsAsProgress(&bar);
+    let progress = Reporter::new(args.progress, args.quiet);
+    let points = progress.sweep();
     let mut info = RunInfo {
         backend_requested: Some(args.backend.name().into()),
         spp_override: args.spp,
