@@ -17,6 +17,7 @@ mod error;
 pub mod experiment;
 pub mod limits;
 pub mod output;
+mod provenance;
 pub mod quicklook;
 pub mod run;
 pub mod schema;
@@ -30,5 +31,7 @@ pub use experiment::{
     Placement, SceneReport, TreeList, Variants,
 };
 pub use limits::{Limits, LimitsDef};
-pub use output::{band_mean_value, write_outputs, OutputReport, Quantity, RunInfo, SummaryRow};
+pub use output::{
+    anisotropy_rows, band_mean_value, write_outputs, OutputReport, Quantity, RunInfo, SummaryRow,
+};
 pub use run::{render_scene, run, RunOptions, RunReport};
