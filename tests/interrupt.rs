@@ -134,6 +134,13 @@ fn check_folder(dir: &Path, fresh: bool, when: &str) -> Vec<String> {
             if let Err(e) = exr::prelude::read_all_data_from_file(&path) {
                 fail(format!("an incomplete EXR: {e}"));
             }
+        } else if name.ends_with(".tif") {
+            let bytes = std::fs::read(&path).expect("read");
+            let decoded = tiff::decoder::Decoder::new(std::io::Cursor::new(bytes))
+                .and_then(|mut d| d.read_image());
+            if let Err(e) = decoded {
+                fail(format!("an incomplete GeoTIFF: {e}"));
+            }
         } else if name.ends_with(".png") {
             let bytes = std::fs::read(&path).expect("read");
             let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
@@ -170,9 +177,13 @@ fn check_folder(dir: &Path, fresh: bool, when: &str) -> Vec<String> {
                     "summary.csv",
                     "nadir.exr",
                     "nadir.png",
+                    "nadir.tif",
                     "pp_vz+00.exr",
                     "pp_vz-40.exr",
                     "pp_vz+40.exr",
+                    "pp_vz+00.tif",
+                    "pp_vz-40.tif",
+                    "pp_vz+40.tif",
                 ] {
                     assert!(
                         dir.join(f).is_file(),

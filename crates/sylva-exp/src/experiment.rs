@@ -80,6 +80,9 @@ pub struct Experiment {
     pub max_depth: u32,
     /// Output folder (absolute, or relative to the working directory when the file's path was).
     pub output: PathBuf,
+    /// Whether orthographic views are also written as GeoTIFF (`output: {geotiff: false}`
+    /// turns it off).
+    pub geotiff: bool,
     /// Whether every row of a species-filtered tree list must be claimed by an object
     /// (`scene.species_required`).
     pub species_required: bool,
@@ -688,13 +691,24 @@ impl Validator<'_> {
                  which renders the experiment at every point",
             );
         }
-        let output = match &src.output {
-            Some(p) if p.as_os_str().is_empty() => {
-                self.err("output", "must not be empty");
-                PathBuf::new()
+        let (output, geotiff) = match &src.output {
+            Some(o) => {
+                let key = if self.spans.contains("output.dir") {
+                    "output.dir"
+                } else {
+                    "output"
+                };
+                let dir = match &o.dir {
+                    Some(p) if p.as_os_str().is_empty() => {
+                        self.err(key, "must not be empty");
+                        PathBuf::new()
+                    }
+                    Some(p) => self.resolve(p),
+                    None => self.dir.join("out").join(&name),
+                };
+                (dir, o.geotiff)
             }
-            Some(p) => self.resolve(p),
-            None => self.dir.join("out").join(&name),
+            None => (self.dir.join("out").join(&name), true),
         };
 
         crate::limits::check(&mut self, src.limits.as_ref(), &tile, &objects, &sensors);
@@ -721,6 +735,7 @@ impl Validator<'_> {
             min_depth: r.min_depth,
             max_depth: r.max_depth,
             output,
+            geotiff,
             species_required: src.scene.species_required,
             source: src,
             spans,

@@ -13,8 +13,11 @@
 #![warn(missing_docs)]
 
 pub mod atomic;
+mod epsg_codes;
 mod error;
 pub mod experiment;
+pub mod georef;
+pub mod geotiff;
 pub mod limits;
 pub mod output;
 pub mod quicklook;

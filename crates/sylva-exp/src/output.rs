@@ -1,6 +1,7 @@
 //! Output files of a render (EXPERIMENTS.md, "Outputs"): `SENSOR.exr`, `summary.csv`,
-//! `run.json` and `SENSOR.png`, plus `SENSOR.gap.csv` for fisheyes and `SENSOR.brf.csv` for
-//! directional-BRF sensors, all written atomically ([`crate::atomic`]).
+//! `run.json` and `SENSOR.png`, plus `SENSOR.tif` for orthographic views (maps, see
+//! [`crate::geotiff`]), `SENSOR.gap.csv` for fisheyes and `SENSOR.brf.csv` for directional-BRF
+//! sensors, all written atomically ([`crate::atomic`]).
 //!
 //! Order: images first, then `summary.csv`, then `run.json` last, so a folder with `run.json` is
 //! a complete run. Every file but `run.json` (which holds timings) is a pure function of the
@@ -9,6 +10,8 @@
 use crate::atomic::{remove_stale_temporaries, write_atomic};
 use crate::error::{Error, Result};
 use crate::experiment::Experiment;
+use crate::georef::{CameraPose, MapGrid, SceneFrame};
+use crate::geotiff::{encode_geotiff, EncodedGeoTiff, GeoBand};
 use crate::quicklook;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -149,10 +152,20 @@ pub fn csv_number(x: f64) -> String {
     s
 }
 
+/// Unit of dimensionless values (BRF, gap fraction).
+const UNIT_ONE: &str = "1";
+/// Unit of brightness temperature.
+const UNIT_BT: &str = "K";
+/// Unit of band-mean spectral radiance.
+const UNIT_RADIANCE: &str = "W m-2 sr-1 um-1";
+
 /// Per-pixel products of one band of one view.
 struct BandProducts {
-    /// (channel name, values) in writing order.
+    /// (channel name, values) in writing order: first the band's value (BRF, or BT in thermal
+    /// bands) and its standard error, the two bands of the view's GeoTIFF.
     channels: Vec<(String, Vec<f32>)>,
+    /// The unit of each channel.
+    units: Vec<&'static str>,
     /// BT per pixel for thermal bands (for the quick look).
     bt: Option<Vec<f32>>,
     /// BRF per pixel for reflective bands.
@@ -193,6 +206,7 @@ fn band_products(
                     (name.to_string(), brf.clone()),
                     (format!("{name}.stderr"), se),
                 ],
+                units: vec![UNIT_ONE, UNIT_ONE],
                 bt: None,
                 brf: Some(brf),
             }
@@ -215,7 +229,9 @@ fn band_products(
                 (format!("{name}.radiance"), img.mean.clone()),
                 (format!("{name}.radiance.stderr"), img.stderr.clone()),
             ];
+            let mut units = vec![UNIT_BT, UNIT_BT, UNIT_RADIANCE, UNIT_RADIANCE];
             if band_centre {
+                units.push(UNIT_BT);
                 let r = t.range_um();
                 channels.push((
                     format!("{name}.bt_band_centre"),
@@ -233,6 +249,7 @@ fn band_products(
             }
             BandProducts {
                 channels,
+                units,
                 bt: Some(bt),
                 brf: None,
             }
@@ -243,24 +260,34 @@ fn band_products(
 /// Pixels from which an EXR file's blocks are compressed on several threads.
 const PARALLEL_EXR_PIXELS: u64 = 1 << 16;
 
+/// The EXR header attribute holding a view's georeferencing and channel units as JSON.
+pub const GEOREF_ATTRIBUTE: &str = "sylva.georef";
+
 /// Encodes one view's channels as an EXR file in memory: one f32 channel per entry, ZIP
-/// compressed in blocks of 16 lines. The blocks are stored in increasing line order, so the
-/// bytes do not depend on how many threads compressed them (large images use several).
+/// compressed in blocks of 16 lines, with at most one text attribute `(name, value)` in the
+/// header (the exr crate keeps further attributes in a hash map, whose order, and so the
+/// file's bytes, would vary from run to run). The blocks are stored in increasing line order,
+/// so the bytes do not depend on how many threads compressed them (large images use several).
 pub fn encode_exr(
     width: u32,
     height: u32,
     channels: &[(String, Vec<f32>)],
+    attributes: &[(&str, &str)],
 ) -> std::result::Result<Vec<u8>, String> {
     let parallel = width as u64 * height as u64 >= PARALLEL_EXR_PIXELS;
-    encode_exr_with(width, height, channels, parallel)
+    encode_exr_with(width, height, channels, attributes, parallel)
 }
 
 fn encode_exr_with(
     width: u32,
     height: u32,
     channels: &[(String, Vec<f32>)],
+    attributes: &[(&str, &str)],
     parallel: bool,
 ) -> std::result::Result<Vec<u8>, String> {
+    if attributes.len() > 1 {
+        return Err("an EXR gets at most one custom attribute (their order is not kept)".into());
+    }
     use exr::prelude::*;
     let size = (width as usize, height as usize);
     let list: SmallVec<[AnyChannel<FlatSamples>; 4]> = channels
@@ -271,12 +298,15 @@ fn encode_exr_with(
         line_order: LineOrder::Increasing,
         ..Encoding::SMALL_LOSSLESS
     };
-    let layer = Layer::new(
-        size,
-        LayerAttributes::default(),
-        encoding,
-        AnyChannels::sort(list),
-    );
+    let mut layer_attributes = LayerAttributes::default();
+    for (name, value) in attributes {
+        // EXR text is bytes; UTF-8 (a WKT's `°`) passes through unchanged.
+        layer_attributes.other.insert(
+            Text::from(*name),
+            AttributeValue::Text(Text::from_slice_unchecked(value.as_bytes())),
+        );
+    }
+    let layer = Layer::new(size, layer_attributes, encoding, AnyChannels::sort(list));
     let image = Image::from_layer(layer);
     let mut buf = std::io::Cursor::new(Vec::new());
     let written = if parallel {
@@ -301,6 +331,8 @@ struct RunJson<'a> {
     spp_override: Option<u32>,
     min_depth: u32,
     max_depth: u32,
+    /// The experiment's CRS (`EPSG:N` or WKT), which the maps' coordinates are in.
+    crs: Option<String>,
     sensors: Vec<SensorJson>,
     nodata_pixels: u64,
     rays: u64,
@@ -326,6 +358,9 @@ struct SensorJson {
     /// `SENSOR.gap.csv` (fisheye) or `SENSOR.brf.csv` (brf).
     #[serde(skip_serializing_if = "Option::is_none")]
     table: Option<String>,
+    /// Cameras: the pose in world coordinates.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pose: Option<CameraPose>,
     views: Vec<ViewJson>,
 }
 
@@ -338,6 +373,9 @@ struct ViewJson {
     nodata_pixels: u64,
     /// The view's EXR file; empty for a `brf` sensor, which writes no images.
     exr: String,
+    /// Orthographic views: the map (world footprint, pixel size, the GeoTIFF).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    map: Option<MapJson>,
     spp_used: u32,
     #[serde(skip_serializing_if = "Option::is_none")]
     target: Option<TargetJson>,
@@ -409,15 +447,29 @@ fn kind_name(kind: &SensorKind) -> &'static str {
     }
 }
 
+/// Removes `path` if an earlier run left it (a sidecar this run does not write would else
+/// override the new file's CRS).
+fn remove_stale(path: &Path) -> Result<()> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(Error::Io {
+            path: path.to_path_buf(),
+            source: e,
+        }),
+        _ => Ok(()),
+    }
+}
+
 fn file_name(p: &Path) -> String {
     p.file_name()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default()
 }
 
-/// One view's files, encoded: the EXR and the quick looks (path and bytes).
+/// One view's files, encoded: the EXR, the GeoTIFF and the quick looks (path and bytes).
 struct EncodedView {
     exr: (PathBuf, Vec<u8>),
+    /// The GeoTIFF of an orthographic view (and its sidecar), unless switched off.
+    tif: Option<(PathBuf, EncodedGeoTiff)>,
     /// The reflective quick look, when the bands give one.
     reflective: Option<Vec<u8>>,
     /// Each thermal band's quick look.
@@ -433,26 +485,161 @@ struct ThermalLook {
     path: PathBuf,
 }
 
-/// Encodes view `v` of sensor `sensor` (per-band products `prods`, thermal ranges `ranges`).
-fn encode_view(
-    out_dir: &Path,
-    sensor: &str,
-    v: &ViewImage,
-    prods: &[BandProducts],
-    ranges: &[Option<(f64, f64)>],
-    names: &[&str],
+/// What the views of one sensor share when they are encoded.
+struct SensorContext<'a> {
+    out_dir: &'a Path,
+    sensor: &'a sylva_render::Sensor,
+    /// Band names and wavelength ranges.
+    names: &'a [&'a str],
+    ranges_um: &'a [Option<[f64; 2]>],
+    /// Thermal quick-look ranges per band.
+    ranges: &'a [Option<(f64, f64)>],
     rgb: Option<[usize; 3]>,
-) -> Result<EncodedView> {
-    let stem = view_stem(sensor, &v.view.label);
+    frame: &'a SceneFrame,
+    crs: Option<&'a sylva_scene::Crs>,
+    /// Write GeoTIFFs of orthographic views.
+    geotiff: bool,
+}
+
+/// The georeferencing of a view, as run.json and the EXR header (`sylva.georef`) hold it.
+#[derive(Clone, Debug, Serialize)]
+struct GeorefJson {
+    /// The experiment's CRS (`EPSG:N` or WKT).
+    crs: Option<String>,
+    /// World coordinates of the scene's local origin (m).
+    scene_origin: [f64; 3],
+    /// Orthographic views: the map.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    map: Option<MapJson>,
+    /// Cameras: the pose (world).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pose: Option<CameraPose>,
+    /// The EXR's channels (EXR header only).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    channels: Vec<ChannelJson>,
+}
+
+/// The map of an orthographic view (world coordinates, m).
+#[derive(Clone, Debug, Serialize)]
+struct MapJson {
+    /// The GeoTIFF file, unless switched off (run.json only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    geotiff: Option<String>,
+    /// `[[west, east], [south, north]]`.
+    footprint: [[f64; 2]; 2],
+    /// North-west, north-east, south-east and south-west corners `[x, y]`.
+    corners: [[f64; 2]; 4],
+    /// Pixel width and height.
+    resolution: [f64; 2],
+    /// GDAL's geotransform: `[west, pixel width, 0, north, 0, −pixel height]`; row 0 is north.
+    geotransform: [f64; 6],
+    width: u32,
+    height: u32,
+    /// Height of the reference plane.
+    z_ref: f64,
+}
+
+impl MapJson {
+    fn of(g: &MapGrid, geotiff: Option<String>) -> MapJson {
+        MapJson {
+            geotiff,
+            footprint: [g.x, g.y],
+            corners: g.corners(),
+            resolution: g.pixel_size(),
+            geotransform: g.geotransform(),
+            width: g.width,
+            height: g.height,
+            z_ref: g.z_ref,
+        }
+    }
+}
+
+/// One EXR channel: its unit and the wavelength range of its band.
+#[derive(Clone, Debug, Serialize)]
+struct ChannelJson {
+    name: String,
+    unit: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    band: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    wavelength_um: Option<[f64; 2]>,
+}
+
+/// Encodes view `v` of `ctx.sensor` (per-band products `prods`).
+fn encode_view(ctx: &SensorContext, v: &ViewImage, prods: &[BandProducts]) -> Result<EncodedView> {
+    let (out_dir, names, ranges, rgb) = (ctx.out_dir, ctx.names, ctx.ranges, ctx.rgb);
+    let stem = view_stem(&ctx.sensor.name, &v.view.label);
     let mut channels: Vec<(String, Vec<f32>)> = prods
         .iter()
         .flat_map(|p| p.channels.iter().cloned())
         .collect();
+    let mut meta: Vec<ChannelJson> = prods
+        .iter()
+        .enumerate()
+        .flat_map(|(b, p)| {
+            p.channels
+                .iter()
+                .zip(&p.units)
+                .map(move |((n, _), u)| ChannelJson {
+                    name: n.clone(),
+                    unit: u,
+                    band: Some(names[b].to_string()),
+                    wavelength_um: ctx.ranges_um[b],
+                })
+        })
+        .collect();
     if let Some(g) = &v.gap {
         channels.push(("gap".into(), g.mean.clone()));
         channels.push(("gap.stderr".into(), g.stderr.clone()));
+        for n in ["gap", "gap.stderr"] {
+            meta.push(ChannelJson {
+                name: n.into(),
+                unit: UNIT_ONE,
+                band: None,
+                wavelength_um: None,
+            });
+        }
     }
+    let map = MapGrid::of(&ctx.sensor.kind, ctx.frame, v.width, v.height);
+    let georef = GeorefJson {
+        crs: ctx.crs.map(|c| c.to_string()),
+        scene_origin: ctx.frame.origin,
+        map: map.as_ref().map(|g| MapJson::of(g, None)),
+        pose: CameraPose::of(&ctx.sensor.kind, ctx.frame),
+        channels: meta,
+    };
     let exr_path = out_dir.join(format!("{stem}.exr"));
+    let exr_attribute = serde_json::to_string(&georef).map_err(|e| Error::Output {
+        path: exr_path.clone(),
+        message: e.to_string(),
+    })?;
+    let tif_path = out_dir.join(format!("{stem}.tif"));
+    // An orthographic view's map bands: each band's value and standard error.
+    let encode_tif = || -> Result<Option<(PathBuf, EncodedGeoTiff)>> {
+        let Some(grid) = map.filter(|_| ctx.geotiff) else {
+            return Ok(None);
+        };
+        let bands: Vec<GeoBand> = prods
+            .iter()
+            .enumerate()
+            .flat_map(|(b, p)| {
+                p.channels[..2]
+                    .iter()
+                    .zip(&p.units)
+                    .map(move |((name, values), unit)| GeoBand {
+                        name,
+                        unit,
+                        wavelength_um: ctx.ranges_um[b],
+                        values,
+                    })
+            })
+            .collect();
+        let tif = encode_geotiff(&grid, ctx.crs, &bands).map_err(|message| Error::Output {
+            path: tif_path.clone(),
+            message,
+        })?;
+        Ok(Some((tif_path.clone(), tif)))
+    };
     let png_err = |path: &Path| {
         let path = path.to_path_buf();
         move |message| Error::Output { path, message }
@@ -483,26 +670,38 @@ fn encode_view(
             .map(Some)
             .map_err(png_err(&path))
     };
-    let (exr, (thermal, reflective)) = rayon::join(
+    let ((exr, tif), (thermal, reflective)) = rayon::join(
         || {
-            encode_exr(v.width, v.height, &channels).map_err(|message| Error::Output {
-                path: exr_path.clone(),
-                message,
-            })
+            rayon::join(
+                || {
+                    let attributes = [(GEOREF_ATTRIBUTE, exr_attribute.as_str())];
+                    encode_exr(v.width, v.height, &channels, &attributes).map_err(|message| {
+                        Error::Output {
+                            path: exr_path.clone(),
+                            message,
+                        }
+                    })
+                },
+                encode_tif,
+            )
         },
         || rayon::join(encode_thermal, encode_reflective),
     );
-    let (exr, thermal, reflective) = (exr?, thermal?, reflective?);
+    let (exr, tif, thermal, reflective) = (exr?, tif?, thermal?, reflective?);
     Ok(EncodedView {
         exr: (exr_path, exr),
+        tif,
         reflective,
         thermal,
     })
 }
 
 /// Writes every output of `render` for `exp` into `out_dir` (created if needed): per view
-/// `STEM.exr` and `STEM.png` (plus `STEM.BAND.png` per thermal band), `summary.csv`, and
-/// `run.json` last. `scene_hash` is [`sylva_scene::Scene::content_hash`] of the rendered scene.
+/// `STEM.exr` and `STEM.png` (plus `STEM.BAND.png` per thermal band; `STEM.tif` for
+/// orthographic views unless `exp.geotiff` is off), `summary.csv`, and `run.json` last.
+/// `scene_hash` is [`sylva_scene::Scene::content_hash`] of the rendered scene and `frame`
+/// ([`SceneFrame::of`]) says where it lies in the world; `exp`'s sensors are in the scene's
+/// local coordinates, as the render's spec.
 ///
 /// # Errors
 /// [`Error::Output`] when `render` does not match the experiment's sensors and bands or an image
@@ -510,6 +709,7 @@ fn encode_view(
 pub fn write_outputs(
     exp: &Experiment,
     scene_hash: &str,
+    frame: &SceneFrame,
     render: &Render,
     out_dir: &Path,
     extra: &RunInfo,
@@ -602,6 +802,7 @@ pub fn write_outputs(
         })
         .collect();
     let names: Vec<&str> = exp.bands.iter().map(|b| b.name.as_str()).collect();
+    let ranges_um: Vec<Option<[f64; 2]>> = exp.bands.iter().map(|b| b.range_um).collect();
     let reflective: Vec<bool> = tables.iter().map(Option::is_none).collect();
     let rgb = quicklook::reflective_channels(&names, &reflective);
 
@@ -674,6 +875,7 @@ pub fn write_outputs(
                     azimuth: v.view.azimuth_deg,
                     nodata_pixels: v.nodata,
                     exr: String::new(),
+                    map: None,
                     spp_used,
                     target,
                     achieved_error,
@@ -689,6 +891,7 @@ pub fn write_outputs(
                 width: 1,
                 height: 1,
                 table: Some(file_name(&path)),
+                pose: None,
                 views: views_json,
             });
             files.push(path);
@@ -720,10 +923,21 @@ pub fn write_outputs(
             .collect();
         // Every view's files, encoded in parallel (each file's bytes depend on its view only),
         // then written one by one.
+        let ctx = SensorContext {
+            out_dir,
+            sensor,
+            names: &names,
+            ranges_um: &ranges_um,
+            ranges: &ranges,
+            rgb,
+            frame,
+            crs: exp.crs.as_ref(),
+            geotiff: exp.geotiff,
+        };
         let encoded: Vec<EncodedView> = views
             .par_iter()
             .zip(&products)
-            .map(|(v, prods)| encode_view(out_dir, &sensor.name, v, prods, &ranges, &names, rgb))
+            .map(|(v, prods)| encode_view(&ctx, v, prods))
             .collect::<Result<_>>()?;
         let mut views_json = Vec::new();
         let first_row = summary.len();
@@ -731,6 +945,21 @@ pub fn write_outputs(
             let exr_path = enc.exr.0;
             write_atomic(&exr_path, &enc.exr.1)?;
             files.push(exr_path.clone());
+            let mut tif_name = None;
+            if let Some((path, tif)) = enc.tif {
+                // The sidecar first, so that a complete .tif is never read without its CRS.
+                let aux = PathBuf::from(format!("{}.aux.xml", path.display()));
+                match &tif.aux_xml {
+                    Some(xml) => {
+                        write_atomic(&aux, xml)?;
+                        files.push(aux);
+                    }
+                    None => remove_stale(&aux)?,
+                }
+                write_atomic(&path, &tif.tif)?;
+                tif_name = Some(file_name(&path));
+                files.push(path);
+            }
 
             // Quick looks: the reflective one, or else the first thermal band's, as the main
             // picture, and one per thermal band.
@@ -805,6 +1034,8 @@ pub fn write_outputs(
                 azimuth: v.view.azimuth_deg,
                 nodata_pixels: v.nodata,
                 exr: file_name(&exr_path),
+                map: MapGrid::of(&sensor.kind, frame, v.width, v.height)
+                    .map(|g| MapJson::of(&g, tif_name)),
                 spp_used,
                 target,
                 achieved_error,
@@ -869,6 +1100,7 @@ pub fn write_outputs(
             width: views.first().map_or(0, |v| v.width),
             height: views.first().map_or(0, |v| v.height),
             table,
+            pose: CameraPose::of(&sensor.kind, frame),
             views: views_json,
         });
     }
@@ -921,6 +1153,7 @@ pub fn write_outputs(
         spp_override: extra.spp_override,
         min_depth: exp.min_depth,
         max_depth: exp.max_depth,
+        crs: exp.crs.as_ref().map(|c| c.to_string()),
         sensors: sensors_json,
         nodata_pixels: nodata_total,
         rays: render.rays,
@@ -961,11 +1194,13 @@ mod tests {
             .map(|n| (n.to_string(), (0..w * h).map(|_| noise()).collect()))
             .collect();
         assert!(w as u64 * h as u64 >= super::PARALLEL_EXR_PIXELS);
-        let one = super::encode_exr_with(w, h, &channels, false).unwrap();
-        let many = super::encode_exr_with(w, h, &channels, true).unwrap();
+        let attr = [("sylva.georef", "{\"crs\": \"EPSG:32650\"}")];
+        let one = super::encode_exr_with(w, h, &channels, &attr, false).unwrap();
+        let many = super::encode_exr_with(w, h, &channels, &attr, true).unwrap();
         assert!(one.len() > 100_000, "{}", one.len());
         assert!(one == many, "parallel EXR bytes differ");
-        assert!(super::encode_exr(w, h, &channels).unwrap() == one);
+        assert!(super::encode_exr(w, h, &channels, &attr).unwrap() == one);
+        assert!(super::encode_exr(w, h, &channels, &[attr[0], attr[0]]).is_err());
     }
 
     use super::*;

@@ -3,6 +3,7 @@
 
 use crate::error::Result;
 use crate::experiment::Experiment;
+use crate::georef::SceneFrame;
 use crate::output::{write_outputs, OutputReport, RunInfo};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -64,7 +65,8 @@ pub fn render_scene(
     }
     let out_dir = opts.output.clone().unwrap_or_else(|| exp.output.clone());
     let scene_hash = scene.content_hash();
-    let outputs = write_outputs(exp, &scene_hash, &render, &out_dir, &info)?;
+    let frame = SceneFrame::of(scene);
+    let outputs = write_outputs(exp, &scene_hash, &frame, &render, &out_dir, &info)?;
     Ok(RunReport {
         scene_stats: scene.stats(),
         scene_hash,

@@ -105,9 +105,10 @@ pub struct ExperimentFile {
     /// Path-depth settings. Default: `{min_depth: 3, max_depth: 256}`.
     #[serde(default)]
     pub render: RenderDef,
-    /// Output folder, relative to the experiment file; the CLI's `--output` overrides it.
-    /// Default: `out/NAME` beside the experiment file.
-    pub output: Option<PathBuf>,
+    /// Output folder, relative to the experiment file, or `{dir: PATH, geotiff: BOOL}`; the
+    /// CLI's `--output` overrides the folder. Default: `out/NAME` beside the experiment file,
+    /// with GeoTIFFs.
+    pub output: Option<OutputDef>,
     /// A parameter sweep (docs/SWEEPS.md): read by `sylva sweep`, which renders the experiment at
     /// every point; a plain `run` refuses a file with this block rather than ignore it.
     pub sweep: Option<serde_yaml_ng::Value>,
@@ -332,6 +333,53 @@ pub struct CornDef {
     pub assign: AssignDef,
     /// `{stem: MATERIAL, leaf: MATERIAL}`.
     pub materials: PlantMaterialsDef,
+}
+
+/// `output`: a folder, or `{dir: PATH, geotiff: BOOL}`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutputDef {
+    /// The folder; `None` in the map form without `dir` (the default folder).
+    pub dir: Option<PathBuf>,
+    /// Whether orthographic views are also written as GeoTIFF. Default true.
+    pub geotiff: bool,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+struct OutputRepr {
+    dir: Option<PathBuf>,
+    #[serde(default = "yes")]
+    geotiff: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl<'de> Deserialize<'de> for OutputDef {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = OutputDef;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("an output folder or {dir: PATH, geotiff: BOOL}")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
+                Ok(OutputDef {
+                    dir: Some(PathBuf::from(v)),
+                    geotiff: true,
+                })
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
+                let r = OutputRepr::deserialize(de::value::MapAccessDeserializer::new(map))?;
+                Ok(OutputDef {
+                    dir: r.dir,
+                    geotiff: r.geotiff,
+                })
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 /// A key written either as a bare number or as a map (`Map`, with its own unknown-key checks).

@@ -363,7 +363,8 @@ fn a_render_that_does_not_match_the_experiment_is_refused() {
         .expect("render");
     render.views.pop();
     let out = dir.path().join("out");
-    let r = sylva_exp::write_outputs(&exp, "hash", &render, &out, &RunInfo::default());
+    let frame = sylva_exp::georef::SceneFrame::of(&scene);
+    let r = sylva_exp::write_outputs(&exp, "hash", &frame, &render, &out, &RunInfo::default());
     assert!(matches!(r, Err(Error::Output { .. })), "{r:?}");
     assert!(!out.exists(), "nothing is written for a mismatched render");
 }

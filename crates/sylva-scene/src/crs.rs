@@ -99,13 +99,9 @@ fn brackets_balance(t: &str) -> bool {
         match c {
             '"' => quoted = !quoted,
             '[' | '(' if !quoted => stack.push(c),
-            ']' if !quoted => {
-                if stack.pop() != Some('[') {
-                    return false;
-                }
-            }
-            ')' if !quoted => {
-                if stack.pop() != Some('(') {
+            ']' | ')' if !quoted => {
+                let open = if c == ']' { '[' } else { '(' };
+                if stack.pop() != Some(open) {
                     return false;
                 }
             }

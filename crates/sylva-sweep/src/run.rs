@@ -502,6 +502,7 @@ pub fn run_sweep(
             sylva_exp::write_outputs(
                 &exp,
                 &s.content_hash(),
+                &sylva_exp::georef::SceneFrame::of(s),
                 &render,
                 &point_dir(&out_dir, k),
                 &info,
