@@ -4,14 +4,14 @@
 //! footprint's geotransform and the experiment's CRS in GeoKeys.
 //!
 //! How the CRS is said (checked by reading the files back with `gdalinfo`):
-//! - an EPSG code of a geographic 2D CRS ([`crate::epsg_codes`], from PROJ's database):
+//! - an EPSG code of a geographic 2D CRS (a table generated from PROJ's database):
 //!   GTModelType geographic and GeographicTypeGeoKey;
-//! - another EPSG code up to 65535 that is not geocentric, 3D, vertical or compound:
+//! - another EPSG code below 32767 that is not geocentric, 3D, vertical or compound:
 //!   GTModelType projected and ProjectedCSTypeGeoKey;
 //! - a WKT of at most [`CITATION_MAX_WKT`] bytes: a user-defined GTModelType and the WKT in
 //!   PCSCitationGeoKey after `ESRI PE String = `, which GDAL reads as the CRS;
 //! - anything else (a longer WKT, a geocentric, 3D, vertical or compound EPSG CRS, a code over
-//!   65535): no CRS GeoKey and GDAL's sidecar `FILE.tif.aux.xml` with the CRS in `<SRS>`.
+//!   32766): no CRS GeoKey and GDAL's sidecar `FILE.tif.aux.xml` with the CRS in `<SRS>`.
 
 use crate::epsg_codes::{EPSG_GEOGRAPHIC_2D, EPSG_NOT_2D};
 use crate::georef::MapGrid;

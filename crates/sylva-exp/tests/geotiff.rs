@@ -449,6 +449,20 @@ fn geotiff_false_writes_no_geotiff() {
     std::fs::write(&file, text).unwrap();
     let e = sylva_exp::load(&file).expect_err("unknown key").to_string();
     assert!(e.contains("geotif") && e.contains("geotiff"), "{e}");
+    let text = std::fs::read_to_string(dir.path().join("maps.yaml"))
+        .unwrap()
+        .replace("{dir: out, geotiff: false}", "{dir: '', geotiff: false}");
+    std::fs::write(&file, text).unwrap();
+    let e = sylva_exp::load(&file).expect_err("empty dir").to_string();
+    assert!(e.contains("output.dir: must not be empty"), "{e}");
+    // Without `dir` the folder is the default one.
+    let text = std::fs::read_to_string(dir.path().join("maps.yaml"))
+        .unwrap()
+        .replace("{dir: out, geotiff: false}", "{geotiff: false}");
+    std::fs::write(&file, text).unwrap();
+    let exp = sylva_exp::load(&file).expect("valid");
+    assert_eq!(exp.output, dir.path().join("out").join("maps"));
+    assert!(!exp.geotiff);
 }
 
 /// Encodes a 3 × 2 two-band GeoTIFF in `crs` and returns gdalinfo's view of it.
