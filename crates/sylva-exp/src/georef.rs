@@ -2,7 +2,9 @@
 //! ([`SceneFrame`]), the world footprint of an orthographic view ([`MapGrid`]) and the world
 //! pose of a camera ([`CameraPose`]).
 //!
-//! The render works in the scene's local coordinates; world = local + [`SceneFrame::origin`].
+//! The experiment's sensors (footprints, `z_ref`, camera positions) are in world coordinates, as
+//! written; the scene is built in local ones, world = local + [`SceneFrame::origin`], so what
+//! the writer takes from the scene (the tile, the ground's mean height) is moved by the origin.
 //! An orthographic view's pixels are cells of its horizontal footprint, so its image is a map:
 //! row 0 is the footprint's north edge and column 0 its west edge
 //! ([`sylva_optics::sensor::OrthoGrid::cell_point`]), the order of the EXR's and the GeoTIFF's
@@ -36,15 +38,6 @@ impl SceneFrame {
             z_ground: scene.ground_mean_height().unwrap_or(0.0),
         }
     }
-
-    /// The world point of local point `p`.
-    pub fn to_world(&self, p: [f64; 3]) -> [f64; 3] {
-        [
-            p[0] + self.origin[0],
-            p[1] + self.origin[1],
-            p[2] + self.origin[2],
-        ]
-    }
 }
 
 /// The map of an orthographic view: its footprint in world coordinates, on a north-up grid.
@@ -63,7 +56,8 @@ pub struct MapGrid {
 }
 
 impl MapGrid {
-    /// The map of a `width` × `height` view of an orthographic sensor `kind` in `frame`;
+    /// The map of a `width` × `height` view of an orthographic sensor `kind` (world
+    /// coordinates) in `frame`: its footprint, or else the scene's tile moved to the world;
     /// `None` for other sensors, which are not maps.
     pub fn of(kind: &SensorKind, frame: &SceneFrame, width: u32, height: u32) -> Option<MapGrid> {
         let SensorKind::Orthographic {
@@ -72,14 +66,16 @@ impl MapGrid {
         else {
             return None;
         };
-        let fp = footprint.unwrap_or(frame.tile);
         let [ox, oy, oz] = frame.origin;
+        let t = frame.tile;
+        let [x, y] =
+            footprint.unwrap_or([[t[0][0] + ox, t[0][1] + ox], [t[1][0] + oy, t[1][1] + oy]]);
         Some(MapGrid {
-            x: [fp[0][0] + ox, fp[0][1] + ox],
-            y: [fp[1][0] + oy, fp[1][1] + oy],
+            x,
+            y,
             width,
             height,
-            z_ref: z_ref.unwrap_or(frame.z_ground) + oz,
+            z_ref: z_ref.unwrap_or(frame.z_ground + oz),
         })
     }
 
@@ -121,8 +117,9 @@ pub struct CameraPose {
 }
 
 impl CameraPose {
-    /// The pose of camera `kind` in `frame`; `None` for sensors that are not cameras.
-    pub fn of(kind: &SensorKind, frame: &SceneFrame) -> Option<CameraPose> {
+    /// The pose of camera `kind` (world coordinates, as the experiment gives it); `None` for
+    /// sensors that are not cameras.
+    pub fn of(kind: &SensorKind) -> Option<CameraPose> {
         match *kind {
             SensorKind::Perspective {
                 position,
@@ -133,7 +130,7 @@ impl CameraPose {
             } => {
                 let n = (look[0] * look[0] + look[1] * look[1] + look[2] * look[2]).sqrt();
                 Some(CameraPose {
-                    position: frame.to_world(position),
+                    position,
                     look: look.map(|c| c / n),
                     up: Some(up),
                     fov_deg,
@@ -145,7 +142,7 @@ impl CameraPose {
                 fov_deg,
                 ..
             } => Some(CameraPose {
-                position: frame.to_world(position),
+                position,
                 look: [0.0, 0.0, if looking_up { 1.0 } else { -1.0 }],
                 up: None,
                 fov_deg,
@@ -184,18 +181,25 @@ mod tests {
         );
         assert_eq!(g.corners()[0], [412_000.0, 4_312_006.0]);
         assert_eq!(g.corners()[2], [412_010.0, 4_312_000.0]);
-        let fp = MapGrid::of(&ortho(Some([[2.0, 4.0], [1.0, 2.0]])), &frame, 4, 2).unwrap();
-        assert_eq!(fp.x, [412_002.0, 412_004.0]);
-        assert_eq!(fp.y, [4_312_001.0, 4_312_002.0]);
+        // A footprint and z_ref are world coordinates already.
+        let world = [[412_002.0, 412_004.0], [4_312_001.0, 4_312_002.0]];
+        let kind = SensorKind::Orthographic {
+            resolution_m: 0.5,
+            footprint: Some(world),
+            z_ref: Some(1501.0),
+        };
+        let fp = MapGrid::of(&kind, &frame, 4, 2).unwrap();
+        assert_eq!([fp.x, fp.y], world);
+        assert_eq!(fp.z_ref, 1501.0);
         let cam = SensorKind::Fisheye {
-            position: [1.0, 2.0, 0.5],
+            position: [412_001.0, 4_312_002.0, 1500.5],
             looking_up: true,
             fov_deg: 180.0,
             size: 8,
             rings: 2,
         };
         assert!(MapGrid::of(&cam, &frame, 8, 8).is_none());
-        let pose = CameraPose::of(&cam, &frame).expect("a camera");
+        let pose = CameraPose::of(&cam).expect("a camera");
         assert_eq!(pose.position, [412_001.0, 4_312_002.0, 1500.5]);
         assert_eq!(pose.look, [0.0, 0.0, 1.0]);
     }

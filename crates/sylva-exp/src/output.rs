@@ -331,8 +331,6 @@ struct RunJson<'a> {
     spp_override: Option<u32>,
     min_depth: u32,
     max_depth: u32,
-    /// The experiment's CRS (`EPSG:N` or WKT), which the maps' coordinates are in.
-    crs: Option<String>,
     sensors: Vec<SensorJson>,
     nodata_pixels: u64,
     rays: u64,
@@ -525,6 +523,10 @@ struct MapJson {
     /// The GeoTIFF file, unless switched off (run.json only).
     #[serde(skip_serializing_if = "Option::is_none")]
     geotiff: Option<String>,
+    /// The experiment's CRS (`EPSG:N` or WKT), which the coordinates are in (run.json only;
+    /// the EXR's attribute gives it once for the file).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    crs: Option<String>,
     /// `[[west, east], [south, north]]`.
     footprint: [[f64; 2]; 2],
     /// North-west, north-east, south-east and south-west corners `[x, y]`.
@@ -540,9 +542,10 @@ struct MapJson {
 }
 
 impl MapJson {
-    fn of(g: &MapGrid, geotiff: Option<String>) -> MapJson {
+    fn of(g: &MapGrid, geotiff: Option<String>, crs: Option<String>) -> MapJson {
         MapJson {
             geotiff,
+            crs,
             footprint: [g.x, g.y],
             corners: g.corners(),
             resolution: g.pixel_size(),
@@ -604,8 +607,8 @@ fn encode_view(ctx: &SensorContext, v: &ViewImage, prods: &[BandProducts]) -> Re
     let georef = GeorefJson {
         crs: ctx.crs.map(|c| c.to_string()),
         scene_origin: ctx.frame.origin,
-        map: map.as_ref().map(|g| MapJson::of(g, None)),
-        pose: CameraPose::of(&ctx.sensor.kind, ctx.frame),
+        map: map.as_ref().map(|g| MapJson::of(g, None, None)),
+        pose: CameraPose::of(&ctx.sensor.kind),
         channels: meta,
     };
     let exr_path = out_dir.join(format!("{stem}.exr"));
@@ -700,8 +703,8 @@ fn encode_view(ctx: &SensorContext, v: &ViewImage, prods: &[BandProducts]) -> Re
 /// `STEM.exr` and `STEM.png` (plus `STEM.BAND.png` per thermal band; `STEM.tif` for
 /// orthographic views unless `exp.geotiff` is off), `summary.csv`, and `run.json` last.
 /// `scene_hash` is [`sylva_scene::Scene::content_hash`] of the rendered scene and `frame`
-/// ([`SceneFrame::of`]) says where it lies in the world; `exp`'s sensors are in the scene's
-/// local coordinates, as the render's spec.
+/// ([`SceneFrame::of`]) says where it lies in the world (`exp`'s sensors are in world
+/// coordinates, as written).
 ///
 /// # Errors
 /// [`Error::Output`] when `render` does not match the experiment's sensors and bands or an image
@@ -1035,7 +1038,7 @@ pub fn write_outputs(
                 nodata_pixels: v.nodata,
                 exr: file_name(&exr_path),
                 map: MapGrid::of(&sensor.kind, frame, v.width, v.height)
-                    .map(|g| MapJson::of(&g, tif_name)),
+                    .map(|g| MapJson::of(&g, tif_name, exp.crs.as_ref().map(|c| c.to_string()))),
                 spp_used,
                 target,
                 achieved_error,
@@ -1100,7 +1103,7 @@ pub fn write_outputs(
             width: views.first().map_or(0, |v| v.width),
             height: views.first().map_or(0, |v| v.height),
             table,
-            pose: CameraPose::of(&sensor.kind, frame),
+            pose: CameraPose::of(&sensor.kind),
             views: views_json,
         });
     }
@@ -1153,7 +1156,6 @@ pub fn write_outputs(
         spp_override: extra.spp_override,
         min_depth: exp.min_depth,
         max_depth: exp.max_depth,
-        crs: exp.crs.as_ref().map(|c| c.to_string()),
         sensors: sensors_json,
         nodata_pixels: nodata_total,
         rays: render.rays,

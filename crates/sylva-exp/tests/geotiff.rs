@@ -309,9 +309,9 @@ fn a_nadir_view_is_a_geotiff_that_gdal_places_and_reads() {
 
     // run.json: the map of the view and the camera's world pose.
     let run = run_json(&out);
-    assert_eq!(run["crs"], "EPSG:32650");
     let sensors = run["sensors"].as_array().unwrap();
     let map = &sensors[0]["views"][0]["map"];
+    assert_eq!(map["crs"], "EPSG:32650");
     assert_eq!(map["geotiff"], "nadir.tif");
     assert_eq!(map["footprint"], serde_json::json!(fp));
     assert_eq!(
