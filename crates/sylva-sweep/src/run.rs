@@ -712,6 +712,7 @@ impl PointRunner {
             sylva_exp::write_outputs(
                 &exp,
                 &s.content_hash(),
+                &sylva_exp::georef::SceneFrame::of(s),
                 &render,
                 &point_dir(&settings.out_dir, k),
                 &info,
