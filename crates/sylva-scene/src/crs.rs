@@ -80,6 +80,16 @@ impl Crs {
             Crs::Wkt(_) => None,
         }
     }
+
+    /// The EPSG code the CRS is known by: its code, or for a WKT the top-level
+    /// `AUTHORITY["EPSG","N"]` (WKT 1) or `ID["EPSG",N]` (WKT 2) that identifies the whole
+    /// definition (not those of its datum or units); `None` for a WKT without one.
+    pub fn authority_epsg(&self) -> Option<u32> {
+        match self {
+            Crs::Epsg(c) => Some(*c),
+            Crs::Wkt(w) => top_level_epsg(w),
+        }
+    }
 }
 
 impl fmt::Display for Crs {
@@ -99,13 +109,9 @@ fn brackets_balance(t: &str) -> bool {
         match c {
             '"' => quoted = !quoted,
             '[' | '(' if !quoted => stack.push(c),
-            ']' if !quoted => {
-                if stack.pop() != Some('[') {
-                    return false;
-                }
-            }
-            ')' if !quoted => {
-                if stack.pop() != Some('(') {
+            ']' | ')' if !quoted => {
+                let open = if c == ']' { '[' } else { '(' };
+                if stack.pop() != Some(open) {
                     return false;
                 }
             }
@@ -113,6 +119,44 @@ fn brackets_balance(t: &str) -> bool {
         }
     }
     stack.is_empty() && !quoted
+}
+
+/// The code of a `AUTHORITY["EPSG", "N"]` or `ID["EPSG", N]` element directly inside the outer
+/// brackets of WKT `t`.
+fn top_level_epsg(t: &str) -> Option<u32> {
+    let mut depth = 0usize;
+    let mut quoted = false;
+    let mut word_start = None;
+    let mut found = None;
+    for (i, c) in t.char_indices() {
+        match c {
+            '"' => quoted = !quoted,
+            _ if quoted => {}
+            '[' | '(' => {
+                if depth == 1 {
+                    let word = word_start.map_or("", |s| t[s..i].trim());
+                    if word.eq_ignore_ascii_case("AUTHORITY") || word.eq_ignore_ascii_case("ID") {
+                        let body = &t[i + 1..];
+                        let end = body.find([']', ')'])?;
+                        let mut parts = body[..end].split(',').map(|p| p.trim().trim_matches('"'));
+                        if parts.next().is_some_and(|a| a.eq_ignore_ascii_case("EPSG")) {
+                            found = parts.next().and_then(|n| n.trim().parse().ok());
+                        }
+                    }
+                }
+                depth += 1;
+                word_start = None;
+            }
+            ']' | ')' => {
+                depth = depth.saturating_sub(1);
+                word_start = None;
+            }
+            ',' => word_start = Some(i + 1),
+            _ if word_start.is_none() && !c.is_whitespace() => word_start = Some(i),
+            _ => {}
+        }
+    }
+    found
 }
 
 /// At most 60 characters of `t`, for messages.
@@ -140,6 +184,17 @@ mod tests {
         let wkt = r#"PROJCS["WGS 84 / UTM zone 50N",GEOGCS["WGS 84",DATUM["WGS_1984",SPHEROID["WGS 84",6378137,298.257223563]],PRIMEM["Greenwich",0],UNIT["degree",0.0174532925199433]],PROJECTION["Transverse_Mercator"],UNIT["metre",1]]"#;
         assert_eq!(Crs::parse(wkt), Ok(Crs::Wkt(wkt.to_string())));
         assert!(Crs::parse(r#"GEOGCRS["x",DATUM["y"]]"#).is_ok());
+    }
+
+    #[test]
+    fn a_wkt_is_known_by_its_top_level_authority_only() {
+        let wkt1 = r#"PROJCS["WGS 84 / UTM zone 50N",GEOGCS["WGS 84",AUTHORITY["EPSG","4326"]],UNIT["metre",1,AUTHORITY["EPSG","9001"]],AUTHORITY["EPSG","32650"]]"#;
+        assert_eq!(Crs::parse(wkt1).unwrap().authority_epsg(), Some(32650));
+        let wkt2 = r#"PROJCRS["WGS 84 / UTM zone 50N", BASEGEOGCRS["WGS 84", ID["EPSG",4326]], ID["EPSG", 32650]]"#;
+        assert_eq!(Crs::parse(wkt2).unwrap().authority_epsg(), Some(32650));
+        let inner_only = r#"PROJCS["x",GEOGCS["WGS 84",AUTHORITY["EPSG","4326"]]]"#;
+        assert_eq!(Crs::parse(inner_only).unwrap().authority_epsg(), None);
+        assert_eq!(Crs::Epsg(2056).authority_epsg(), Some(2056));
     }
 
     #[test]

@@ -314,6 +314,9 @@ struct Buffer {
 struct SylvaExtras {
     version: u32,
     tile: Tile,
+    /// World coordinates of the local origin (absent in files written before it existed: 0).
+    #[serde(default)]
+    origin: [f64; 3],
     ground_mesh: Option<u32>,
     materials: Vec<MaterialJson>,
     meshes: Vec<MeshJson>,
@@ -664,6 +667,7 @@ fn encode(scene: &Scene) -> Result<(Vec<u8>, Vec<u8>)> {
     let extras = SylvaExtras {
         version: FORMAT_VERSION,
         tile: scene.tile,
+        origin: scene.origin,
         ground_mesh: scene.ground_mesh,
         materials: scene
             .materials
@@ -1279,6 +1283,7 @@ fn decode(bytes: &[u8]) -> Res<Scene> {
         materials,
         tile: extras.tile,
         ground_mesh: extras.ground_mesh,
+        origin: extras.origin,
     };
     scene.validate().map_err(|e| e.to_string())?;
     Ok(scene)

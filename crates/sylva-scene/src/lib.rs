@@ -11,6 +11,7 @@
 mod crs;
 mod error;
 pub mod glb;
+pub mod local;
 mod material;
 mod mesh;
 mod scene;

@@ -12,11 +12,16 @@ pub struct Scene {
     pub instances: Vec<Instance>,
     /// Materials referenced by the meshes' per-triangle indices.
     pub materials: Vec<Material>,
-    /// The tile and its boundary.
+    /// The tile and its boundary, in local coordinates like all the geometry.
     pub tile: Tile,
     /// The mesh that is the ground (flat plane or terrain), if any; it sets the default
     /// reference plane of orthographic sensors.
     pub ground_mesh: Option<u32>,
+    /// World coordinates (m, f64) of the local origin: world = local + origin. Meshes,
+    /// instances and the tile are local, so that f32 geometry stays exact for projected
+    /// coordinates ([`crate::local`]); sensors are given in world coordinates and made local by
+    /// the render pass.
+    pub origin: [f64; 3],
 }
 
 impl Scene {
@@ -28,6 +33,7 @@ impl Scene {
             materials: Vec::new(),
             tile,
             ground_mesh: None,
+            origin: [0.0; 3],
         }
     }
 
@@ -69,6 +75,16 @@ impl Scene {
         });
         self.ground_mesh = Some(id);
         id
+    }
+
+    /// The local coordinates of the world point `p`: `p − origin`, in f64.
+    pub fn to_local(&self, p: [f64; 3]) -> [f64; 3] {
+        [0, 1, 2].map(|i| p[i] - self.origin[i])
+    }
+
+    /// The world coordinates of the local point `p`: `p + origin`, in f64.
+    pub fn to_world(&self, p: [f64; 3]) -> [f64; 3] {
+        [0, 1, 2].map(|i| p[i] + self.origin[i])
     }
 
     /// World bounds of instance `i`.
@@ -192,6 +208,15 @@ impl Scene {
                 t.x, t.y
             )));
         }
+        if !self.origin.iter().all(|v| v.is_finite()) {
+            return Err(Error::Invalid(format!(
+                "origin {:?} is not finite",
+                self.origin
+            )));
+        }
+        crate::local::check_local("the tile", [t.x[0], t.y[0], 0.0])
+            .and_then(|_| crate::local::check_local("the tile", [t.x[1], t.y[1], 0.0]))
+            .map_err(Error::Invalid)?;
         for m in &self.materials {
             m.validate().map_err(Error::Invalid)?;
         }
@@ -247,11 +272,18 @@ impl Scene {
                 self.meshes.len()
             )));
         }
+        let b = self.bounds();
+        if !b.is_empty() {
+            for p in [b.min, b.max] {
+                crate::local::check_local("the scene's geometry", p.as_dvec3().to_array())
+                    .map_err(Error::Invalid)?;
+            }
+        }
         Ok(())
     }
 
-    /// A content hash (BLAKE3, hex) of the geometry, materials, tile and ground: two scenes with
-    /// the same hash render identically. Every list and name is length-prefixed, so different
+    /// A content hash (BLAKE3, hex) of the geometry, materials, tile, origin and ground: two
+    /// scenes with the same hash render identically. Every list and name is length-prefixed, so different
     /// scenes cannot hash alike by shifting bytes between neighbouring items; mesh names, which
     /// do not affect rendering, are left out.
     pub fn content_hash(&self) -> String {
@@ -263,7 +295,7 @@ impl Scene {
             h.update(&(s.len() as u64).to_le_bytes());
             h.update(s.as_bytes());
         };
-        for v in self.tile.x.iter().chain(&self.tile.y) {
+        for v in self.tile.x.iter().chain(&self.tile.y).chain(&self.origin) {
             h.update(&v.to_le_bytes());
         }
         h.update(&[self.tile.boundary as u8]);

@@ -58,6 +58,22 @@ fn sample_scene_uses_the_order_accessors() {
     assert!(sylva["meshes"][0]["triangle_order"].is_u64());
     assert!(sylva["meshes"][1].get("triangle_order").is_none());
     assert_eq!(sylva["tile"]["boundary"], "periodic");
+    assert_eq!(
+        sylva["origin"],
+        serde_json::json!([412_000.0, 4_312_000.0, 1500.1])
+    );
+    // A file written before the origin existed reads back with the origin at 0.
+    let bytes = glb::to_bytes(&sample_scene()).unwrap();
+    let (mut j, bin) = split(&bytes);
+    j["asset"]["extras"]["sylva"]
+        .as_object_mut()
+        .unwrap()
+        .remove("origin")
+        .unwrap();
+    assert_eq!(
+        glb::from_bytes(&assemble(&j, &bin)).unwrap().origin,
+        [0.0; 3]
+    );
     assert_eq!(sylva["materials"][0]["optics"]["red"]["reflectance"], 0.06);
     assert_eq!(sylva["materials"][2]["temperature"]["sunlit_k"], 318.15);
 }

@@ -22,6 +22,8 @@ pub fn sample_scene() -> Scene {
         y: [0.0, 10.0],
         boundary: Boundary::Periodic,
     });
+    // A UTM-like local origin (world = local + origin), with a fraction that f32 cannot hold.
+    s.origin = [412_000.0, 4_312_000.0, 1500.1];
     let leaf = s.add_material(Material {
         name: "leaf".into(),
         optics: BTreeMap::from([
