@@ -19,7 +19,7 @@ use std::path::Path;
 use sylva_scene::Mesh;
 
 pub use asc::{read_asc, read_asc_limited};
-pub use geotiff::{read_geotiff, read_geotiff_limited};
+pub use geotiff::{geokeys_epsg, read_geotiff, read_geotiff_limited, read_geotiff_with_crs};
 pub use xyz::{read_xyz, read_xyz_limited};
 
 /// Default budget of DEM cells (grid cells or points) a reader accepts: 2.5·10⁷, a 5000 × 5000
@@ -40,10 +40,74 @@ impl HasPosition for GroundPoint {
     }
 }
 
+/// A DEM as read from its file, before triangulation: points in the file's (world) coordinates.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Dem {
+    /// Ground points (x, y, z in m): the cell centres of a grid, or the points of a point file.
+    pub points: Vec<[f64; 3]>,
+    /// The EPSG code of the CRS the file names (GeoTIFF GeoKeys); `None` for formats that carry
+    /// none (ESRI ASCII grids, XYZ) and GeoTIFFs without one.
+    pub epsg: Option<u32>,
+    /// Whether the file is a grid whose header places its cells (an ESRI ASCII grid's
+    /// `xllcorner`/`xllcenter`), which a misread header shifts by half a cell.
+    pub asc: bool,
+}
+
+impl Dem {
+    /// Reads a DEM by its extension: `.asc` (ESRI ASCII grid), `.tif`/`.tiff` (GeoTIFF, with
+    /// its CRS), `.xyz`/`.csv`/`.txt`/`.pts` (points), with a budget of `max_cells` grid cells
+    /// or points, checked before the readers take memory for them.
+    ///
+    /// # Errors
+    /// An unknown extension, or the readers' errors (a DEM over `max_cells` among them).
+    pub fn read(path: &Path, max_cells: u64) -> Result<Dem> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("")
+            .to_ascii_lowercase();
+        let (points, epsg) = match ext.as_str() {
+            "asc" => (read_asc_limited(path, max_cells)?, None),
+            "tif" | "tiff" => read_geotiff_with_crs(path, max_cells)?,
+            "xyz" | "csv" | "txt" | "pts" => (read_xyz_limited(path, max_cells)?, None),
+            _ => {
+                return Err(Error::Invalid(format!(
+                    "{}: unknown DEM format `.{ext}` (use .asc, .tif, .xyz, .csv or .txt)",
+                    path.display()
+                )))
+            }
+        };
+        Ok(Dem {
+            points,
+            epsg,
+            asc: ext == "asc",
+        })
+    }
+
+    /// The horizontal extent of the points, [[x_min, x_max], [y_min, y_max]] (cell centres for
+    /// a grid); `None` without points.
+    pub fn extent(&self) -> Option<[[f64; 2]; 2]> {
+        let first = self.points.first()?;
+        let mut e = [[first[0], first[0]], [first[1], first[1]]];
+        for p in &self.points {
+            e[0] = [e[0][0].min(p[0]), e[0][1].max(p[0])];
+            e[1] = [e[1][0].min(p[1]), e[1][1].max(p[1])];
+        }
+        Some(e)
+    }
+
+    /// The lowest height; `None` without points.
+    pub fn min_height(&self) -> Option<f64> {
+        self.points.iter().map(|p| p[2]).reduce(f64::min)
+    }
+}
+
 /// A triangulated irregular network (TIN) of ground points.
 pub struct Terrain {
     name: String,
     tin: DelaunayTriangulation<GroundPoint>,
+    /// Added to coordinates in messages: the world coordinates of the points' origin.
+    origin: [f64; 3],
 }
 
 impl std::fmt::Debug for Terrain {
@@ -100,15 +164,27 @@ impl Terrain {
         Ok(Terrain {
             name: name.to_string(),
             tin,
+            origin: [0.0; 3],
         })
     }
 
-    /// Reads a DEM by its extension: `.asc` (ESRI ASCII grid), `.tif`/`.tiff` (GeoTIFF),
-    /// `.xyz`/`.csv`/`.txt`/`.pts` (points), and triangulates it.
+    /// Says that the points are local coordinates relative to the world point `origin`, so
+    /// that messages give world coordinates (queries and the mesh stay local).
+    pub fn with_origin(mut self, origin: [f64; 3]) -> Terrain {
+        self.origin = origin;
+        self
+    }
+
+    /// The world coordinates of the local (x, y), for messages.
+    fn world_xy(&self, x: f64, y: f64) -> (f64, f64) {
+        (x + self.origin[0], y + self.origin[1])
+    }
+
+    /// Reads a DEM by its extension ([`Dem::read`]) and triangulates it.
     ///
     /// # Errors
-    /// An unknown extension, the readers' errors, or [`Terrain::from_points`]'s. As
-    /// [`Terrain::from_file_limited`] with [`MAX_DEM_CELLS`].
+    /// As [`Dem::read`] and [`Terrain::from_points`]. As [`Terrain::from_file_limited`] with
+    /// [`MAX_DEM_CELLS`].
     pub fn from_file(path: &Path) -> Result<Terrain> {
         Terrain::from_file_limited(path, MAX_DEM_CELLS)
     }
@@ -119,23 +195,8 @@ impl Terrain {
     /// # Errors
     /// As [`Terrain::from_file`], and a DEM over `max_cells`.
     pub fn from_file_limited(path: &Path, max_cells: u64) -> Result<Terrain> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .unwrap_or("")
-            .to_ascii_lowercase();
-        let points = match ext.as_str() {
-            "asc" => read_asc_limited(path, max_cells)?,
-            "tif" | "tiff" => read_geotiff_limited(path, max_cells)?,
-            "xyz" | "csv" | "txt" | "pts" => read_xyz_limited(path, max_cells)?,
-            _ => {
-                return Err(Error::Invalid(format!(
-                    "{}: unknown DEM format `.{ext}` (use .asc, .tif, .xyz, .csv or .txt)",
-                    path.display()
-                )))
-            }
-        };
-        Terrain::from_points(&points, &path.display().to_string())
+        let dem = Dem::read(path, max_cells)?;
+        Terrain::from_points(&dem.points, &path.display().to_string())
     }
 
     /// Number of ground points.
@@ -149,9 +210,10 @@ impl Terrain {
     /// # Errors
     /// A point outside the convex hull of the data.
     pub fn height_at(&self, x: f64, y: f64) -> Result<f64> {
+        let (wx, wy) = self.world_xy(x, y);
         if !(x.is_finite() && y.is_finite()) {
             return Err(Error::Invalid(format!(
-                "{}: height query at ({x}, {y})",
+                "{}: height query at ({wx}, {wy})",
                 self.name
             )));
         }
@@ -160,7 +222,7 @@ impl Terrain {
             .interpolate(|v| v.data().z, Point2::new(x, y))
             .ok_or_else(|| {
                 Error::Invalid(format!(
-                    "{}: ({x}, {y}) is outside the terrain's data",
+                    "{}: ({wx}, {wy}) is outside the terrain's data",
                     self.name
                 ))
             })
@@ -212,7 +274,8 @@ impl Terrain {
 }
 
 /// Snaps placed objects to the ground: each object without a z gets z = ground height +
-/// `offset_m`; objects with an explicit z keep it.
+/// `offset_m`; objects with an explicit z keep it. Positions are in the terrain's coordinates
+/// (local ones for a terrain [`Terrain::with_origin`]); messages give world ones.
 ///
 /// # Errors
 /// An object outside the terrain (the message gives its index and position).
@@ -220,12 +283,8 @@ pub fn snap_to_ground(placed: &mut [Placed], terrain: &Terrain, offset_m: f64) -
     for (i, p) in placed.iter_mut().enumerate() {
         if p.z.is_none() {
             let h = terrain.height_at(p.xy[0], p.xy[1]).map_err(|e| {
-                Error::Invalid(format!(
-                    "object {} at ({}, {}): {e}",
-                    i + 1,
-                    p.xy[0],
-                    p.xy[1]
-                ))
+                let (x, y) = terrain.world_xy(p.xy[0], p.xy[1]);
+                Error::Invalid(format!("object {} at ({x}, {y}): {e}", i + 1))
             })?;
             p.z = Some(h + offset_m);
         }

@@ -1,5 +1,5 @@
-//! Single-band GeoTIFF DEMs: pixel scale (tag 33550), tie point (33922), raster type from the
-//! GeoKey directory (34735, key 1025) and GDAL's nodata (42113).
+//! Single-band GeoTIFF DEMs: pixel scale (tag 33550), tie point (33922), raster type and CRS
+//! from the GeoKey directory (34735: keys 1025, 3072 and 2048) and GDAL's nodata (42113).
 
 use crate::{Error, Result};
 use std::path::Path;
@@ -27,6 +27,40 @@ pub fn read_geotiff(path: &Path) -> Result<Vec<[f64; 3]>> {
 /// As [`read_geotiff`], and an image over `max_cells` pixels (the message says how to raise
 /// the limit).
 pub fn read_geotiff_limited(path: &Path, max_cells: u64) -> Result<Vec<[f64; 3]>> {
+    read_geotiff_with_crs(path, max_cells).map(|(points, _)| points)
+}
+
+/// GeoKey `ProjectedCSTypeGeoKey`: the EPSG code of a projected CRS.
+const PROJECTED_CS_TYPE: u16 = 3072;
+/// GeoKey `GeographicTypeGeoKey`: the EPSG code of a geographic CRS.
+const GEOGRAPHIC_TYPE: u16 = 2048;
+/// GeoKey `GTRasterTypeGeoKey`: 1 PixelIsArea, 2 PixelIsPoint.
+const RASTER_TYPE: u16 = 1025;
+
+/// The value of GeoKey `key` when it is stored in the directory itself (TIFFTagLocation 0).
+fn geokey(keys: &[u16], key: u16) -> Option<u16> {
+    keys.get(4..)?
+        .chunks_exact(4)
+        .find(|e| e[0] == key && e[1] == 0)
+        .map(|e| e[3])
+}
+
+/// The EPSG code of the CRS a GeoKey directory names: the projected CRS (key 3072) if one is
+/// given, else the geographic one (key 2048); `None` for none, undefined (0) or user-defined
+/// (32767) CRSs.
+pub fn geokeys_epsg(keys: &[u16]) -> Option<u32> {
+    let code = |k| geokey(keys, k).filter(|&c| c != 0 && c != 32767);
+    code(PROJECTED_CS_TYPE)
+        .or_else(|| code(GEOGRAPHIC_TYPE))
+        .map(u32::from)
+}
+
+/// Reads a GeoTIFF DEM as [`read_geotiff_limited`] does, and the EPSG code of its CRS from its
+/// GeoKeys ([`geokeys_epsg`]; `None` when it names none).
+///
+/// # Errors
+/// As [`read_geotiff_limited`].
+pub fn read_geotiff_with_crs(path: &Path, max_cells: u64) -> Result<(Vec<[f64; 3]>, Option<u32>)> {
     let file = std::fs::File::open(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
@@ -57,15 +91,11 @@ pub fn read_geotiff_limited(path: &Path, max_cells: u64) -> Result<Vec<[f64; 3]>
     if scale.len() < 2 || tie.len() < 6 || !(scale[0] > 0.0 && scale[1] > 0.0) {
         return Err(bad("malformed pixel scale or tie point".into()));
     }
-    let pixel_is_point = dec
+    let keys = dec
         .get_tag_u16_vec(Tag::GeoKeyDirectoryTag)
-        .ok()
-        .and_then(|keys| keys.get(4..).map(|k| k.to_vec()))
-        .map(|keys| {
-            keys.chunks_exact(4)
-                .any(|e| e[0] == 1025 && e[1] == 0 && e[3] == 2)
-        })
-        .unwrap_or(false);
+        .unwrap_or_default();
+    let pixel_is_point = geokey(&keys, RASTER_TYPE) == Some(2);
+    let epsg = geokeys_epsg(&keys);
     let nodata: Option<f64> = dec
         .get_tag(Tag::GdalNodata)
         .ok()
@@ -114,5 +144,5 @@ pub fn read_geotiff_limited(path: &Path, max_cells: u64) -> Result<Vec<[f64; 3]>
             points.push([x, y, z]);
         }
     }
-    Ok(points)
+    Ok((points, epsg))
 }

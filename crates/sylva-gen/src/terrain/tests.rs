@@ -49,6 +49,11 @@ fn write_files(dir: &Path) -> [std::path::PathBuf; 3] {
 }
 
 fn write_tif(path: &Path, data: &[f32], nodata: Option<&str>) {
+    // GeoKey directory: version 1.1.0, one key: GTRasterTypeGeoKey = PixelIsArea.
+    write_tif_keys(path, data, nodata, &[1u16, 1, 0, 1, 1025, 0, 1, 1]);
+}
+
+fn write_tif_keys(path: &Path, data: &[f32], nodata: Option<&str>, keys: &[u16]) {
     use tiff::encoder::{colortype::Gray32Float, TiffEncoder};
     let f = std::fs::File::create(path).unwrap();
     let mut enc = TiffEncoder::new(f).unwrap();
@@ -60,9 +65,8 @@ fn write_tif(path: &Path, data: &[f32], nodata: Option<&str>) {
     img.encoder()
         .write_tag(Tag::ModelTiepointTag, &[0.0, 0.0, 0.0, XLL, top, 0.0][..])
         .unwrap();
-    // GeoKey directory: version 1.1.0, one key: GTRasterTypeGeoKey = PixelIsArea.
     img.encoder()
-        .write_tag(Tag::GeoKeyDirectoryTag, &[1u16, 1, 0, 1, 1025, 0, 1, 1][..])
+        .write_tag(Tag::GeoKeyDirectoryTag, keys)
         .unwrap();
     if let Some(n) = nodata {
         img.encoder().write_tag(Tag::GdalNodata, n).unwrap();
@@ -71,6 +75,65 @@ fn write_tif(path: &Path, data: &[f32], nodata: Option<&str>) {
 }
 
 use tiff::tags::Tag;
+
+#[test]
+fn the_crs_of_a_geotiff_comes_from_its_geokeys() {
+    // Projected (3072) and geographic (2048) CRS keys; the projected one names the CRS.
+    assert_eq!(
+        geokeys_epsg(&[1, 1, 0, 2, 1024, 0, 1, 1, 3072, 0, 1, 32650]),
+        Some(32650)
+    );
+    assert_eq!(
+        geokeys_epsg(&[1, 1, 0, 2, 1024, 0, 1, 2, 2048, 0, 1, 4326]),
+        Some(4326)
+    );
+    assert_eq!(
+        geokeys_epsg(&[1, 1, 0, 2, 2048, 0, 1, 4326, 3072, 0, 1, 32650]),
+        Some(32650)
+    );
+    // User-defined (32767), undefined (0), a value stored in another tag, no directory: none.
+    assert_eq!(geokeys_epsg(&[1, 1, 0, 1, 3072, 0, 1, 32767]), None);
+    assert_eq!(geokeys_epsg(&[1, 1, 0, 1, 2048, 0, 1, 0]), None);
+    assert_eq!(geokeys_epsg(&[1, 1, 0, 1, 3072, 34736, 1, 0]), None);
+    assert_eq!(geokeys_epsg(&[]), None);
+
+    let dir = tempfile::tempdir().unwrap();
+    let [asc, tif, _] = write_files(dir.path());
+    let data: Vec<f32> = (0..NR * NC).map(|k| z(k / NC, k % NC) as f32).collect();
+    let utm = dir.path().join("utm.tif");
+    write_tif_keys(
+        &utm,
+        &data,
+        None,
+        &[1, 1, 0, 2, 1025, 0, 1, 1, 3072, 0, 1, 32650],
+    );
+    let d = Dem::read(&utm, MAX_DEM_CELLS).unwrap();
+    assert_eq!(d.epsg, Some(32650));
+    assert!(!d.asc);
+    assert_eq!(d.points, read_geotiff(&tif).unwrap());
+    assert_eq!(Dem::read(&tif, MAX_DEM_CELLS).unwrap().epsg, None);
+    // The extent is that of the cell centres; the lowest height is z(0, 0) = 0.
+    let a = Dem::read(&asc, MAX_DEM_CELLS).unwrap();
+    assert!(a.asc && a.epsg.is_none());
+    let (lo, hi) = (centre(NR - 1, 0), centre(0, NC - 1));
+    assert_eq!(a.extent(), Some([[lo[0], hi[0]], [lo[1], hi[1]]]));
+    assert_eq!(a.min_height(), Some(0.0));
+}
+
+#[test]
+fn messages_give_world_coordinates_for_a_local_terrain() {
+    let pts = [[0.0, 0.0, 1.0], [4.0, 0.0, 1.0], [0.0, 4.0, 1.0]];
+    let t = Terrain::from_points(&pts, "dem")
+        .unwrap()
+        .with_origin([412000.0, 4312000.0, 0.0]);
+    let e = t.height_at(5.0, 5.0).unwrap_err().to_string();
+    assert!(e.contains("(412005, 4312005) is outside"), "{e}");
+    let mut placed = vec![Placed::at(6.0, 1.0)];
+    let e = snap_to_ground(&mut placed, &t, 0.0)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("object 1 at (412006, 4312001)"), "{e}");
+}
 
 #[test]
 fn asc_tif_and_xyz_give_the_same_surface() {
