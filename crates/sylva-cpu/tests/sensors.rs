@@ -794,3 +794,81 @@ fn bad_camera_inputs_are_errors() {
         }
     }
 }
+
+/// The pass makes the sensors' world coordinates local (world = local + `Scene::origin`): a
+/// plane scene at a UTM origin sees the same camera, footprint and reference plane as the same
+/// scene at 0 with the sensors translated back, and a camera too far from the origin for f32
+/// is refused with the sensor's name.
+#[test]
+fn the_pass_makes_world_sensor_coordinates_local() {
+    let origin = [412_000.0, 4_312_000.0, 1500.0];
+    let mut utm = plane(Boundary::Periodic);
+    utm.origin = origin;
+    let local = plane(Boundary::Periodic);
+    let shift = |p: [f64; 3]| [p[0] + origin[0], p[1] + origin[1], p[2] + origin[2]];
+    let cam = |p| perspective(p, [0.1, 0.2, -1.0], [0.0, 1.0, 0.0], 50.0, 8, 6);
+    let at = [3.0, 4.0, 12.5];
+    let world_spec = sensor_spec(
+        red_nir(),
+        (30.0, 0.0),
+        cam(shift(at)),
+        &[(0.0, 0.0)],
+        2,
+        None,
+        1,
+    );
+    let local_spec = sensor_spec(red_nir(), (30.0, 0.0), cam(at), &[(0.0, 0.0)], 2, None, 1);
+    let a = Pass::new(&utm, &world_spec).unwrap();
+    let b = Pass::new(&local, &local_spec).unwrap();
+    let (PassCamera::Pinhole(ca), PassCamera::Pinhole(cb)) =
+        (&a.views[0].camera, &b.views[0].camera)
+    else {
+        panic!("pinhole cameras");
+    };
+    assert_eq!(ca.position, Vec3::new(3.0, 4.0, 12.5));
+    assert_eq!(ca, cb);
+    // An orthographic footprint and z_ref in world coordinates become the local grid.
+    let ortho = |fp: [[f64; 2]; 2], z: f64| SensorKind::Orthographic {
+        resolution_m: 0.5,
+        footprint: Some(fp),
+        z_ref: Some(z),
+    };
+    let fp = [
+        [origin[0] + 2.0, origin[0] + 6.0],
+        [origin[1] + 1.0, origin[1] + 9.0],
+    ];
+    let sp = sensor_spec(
+        red_nir(),
+        (30.0, 0.0),
+        ortho(fp, origin[2] + 0.25),
+        &[(0.0, 0.0)],
+        2,
+        None,
+        1,
+    );
+    let g = Pass::new(&utm, &sp).unwrap().views[0].grid;
+    assert_eq!((g.x, g.y, g.z_ref), ([2.0, 6.0], [1.0, 9.0], 0.25));
+    assert_eq!((g.width, g.height), (8, 16));
+    // Rendered, the two scenes give the same pixels bit for bit.
+    let mut r = sylva_cpu::CpuRenderer::new(Some(2));
+    assert!(same_bits(
+        &r.render(&utm, &world_spec, &NoProgress).unwrap(),
+        &r.render(&local, &local_spec, &NoProgress).unwrap()
+    ));
+    // A camera 10⁷ m above the origin cannot be held in f32: refused, naming the sensor.
+    let far = sensor_spec(
+        red_nir(),
+        (30.0, 0.0),
+        cam(shift([3.0, 4.0, 1e7])),
+        &[(0.0, 0.0)],
+        2,
+        None,
+        1,
+    );
+    let e = Pass::new(&utm, &far).unwrap_err().to_string();
+    assert!(e.contains("sensor `cam`: the camera position"), "{e}");
+    assert!(
+        e.contains("lies 10000000 m from the scene's local origin"),
+        "{e}"
+    );
+}

@@ -1515,7 +1515,7 @@ impl Experiment {
                     Some(k) if self.spans.contains(&format!("{key}.{k}")) => format!("{key}.{k}"),
                     _ => key.clone(),
                 };
-                if rest.contains("below the ground") {
+                if rest.contains("below the ground") || rest.contains("the camera position") {
                     let p = format!("{path}.position");
                     if self.spans.contains(&p) {
                         path = p;

@@ -31,6 +31,9 @@ pub struct RunInfo {
     pub scene_file: Option<PathBuf>,
     /// The backend the user asked for (`auto`, `vulkan`, `cpu`), if the caller knows it.
     pub backend_requested: Option<String>,
+    /// World coordinates of the rendered scene's local origin ([`sylva_scene::Scene::origin`]),
+    /// written as `origin`; [`crate::render_scene`] sets it from the scene.
+    pub origin: Option<[f64; 3]>,
 }
 
 /// The quantity of a `summary.csv` row.
@@ -294,6 +297,12 @@ struct RunJson<'a> {
     experiment: ExpJson<'a>,
     scene_hash: &'a str,
     scene_file: Option<String>,
+    /// World coordinates (m) of the scene's local origin: world = local + origin.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    origin: Option<[f64; 3]>,
+    /// The experiment's `crs:` (`EPSG:N` or the WKT as written), if given.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    crs: Option<String>,
     backend: &'a str,
     backend_requested: Option<&'a str>,
     device: &'a str,
@@ -914,6 +923,8 @@ pub fn write_outputs(
         },
         scene_hash,
         scene_file: extra.scene_file.as_ref().map(|p| p.display().to_string()),
+        origin: extra.origin,
+        crs: exp.crs.as_ref().map(|c| c.to_string()),
         backend: &render.backend,
         backend_requested: extra.backend_requested.as_deref(),
         device: &render.device,

@@ -62,6 +62,7 @@ pub fn render_scene(
     if info.spp_override.is_none() {
         info.spp_override = opts.spp;
     }
+    info.origin = Some(scene.origin);
     let out_dir = opts.output.clone().unwrap_or_else(|| exp.output.clone());
     let scene_hash = scene.content_hash();
     let outputs = write_outputs(exp, &scene_hash, &render, &out_dir, &info)?;

@@ -205,6 +205,7 @@ fn oasis_generates_corn_and_tree_belts_at_the_paper_lai() {
     assert_eq!(trees.instances, 66);
     // Every tree stands on the terrain and is scaled to the listed 8.4 m.
     let g = scene.ground_mesh.expect("terrain");
+    assert_eq!(scene.origin, [0.0, 0.0, -1.0]);
     assert!(scene.meshes[g as usize].triangles.len() > 4000);
     for i in scene
         .instances
@@ -216,7 +217,9 @@ fn oasis_generates_corn_and_tree_belts_at_the_paper_lai() {
             .transformed(&i.transform);
         let top = b.max.z - i.transform.translation.z;
         assert!((top - 8.4).abs() < 1e-3, "tree top {top}");
-        assert!(i.transform.translation.z > -0.05 && i.transform.translation.z < 0.6);
+        // World height = local + origin (the floor of the DEM's lowest point, −1 m here).
+        let z = i.transform.translation.z as f64 + scene.origin[2];
+        assert!(z > -0.05 && z < 0.6, "tree base at {z} m");
     }
     assert!(
         report.notes[0].starts_with("terrain: 2601 points"),

@@ -191,3 +191,125 @@ fn a_periodic_terrain_with_mismatched_edges_is_refused() {
     };
     dem_scene("periodic", bump).expect("matching edges build");
 }
+
+/// Builds an experiment over the GeoTIFF DEM of the bad-input corpus (11 × 11 cells of 1 m in
+/// EPSG:32650, cell centres 0.5..10.5, written by gdal_translate) with the top-level lines
+/// `crs_line`, returning the scene report or the error.
+fn geotiff_scene(crs_line: &str) -> sylva_exp::Result<sylva_exp::SceneReport> {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let tif = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/bad_inputs/dem-tiff-crs-mismatch/dem.tif");
+    std::fs::copy(tif, dir.path().join("dem.tif")).expect("copy");
+    let yaml = format!(
+        r#"{crs_line}
+scene:
+  extent: [[1, 10], [1, 10]]
+  boundary: open
+  ground: {{material: soil, dem: dem.tif}}
+materials:
+  soil: {{optics: {{red: {{reflectance: 0.1}}}}}}
+bands: {{red: {{direct_fraction: 1}}}}
+illumination: {{sun: {{zenith: 0}}}}
+sensors: {{nadir: {{orthographic: {{resolution: 1}}, spp: 1}}}}
+"#
+    );
+    let file = dir.path().join("exp.yaml");
+    std::fs::write(&file, yaml).expect("write");
+    sylva_exp::load(&file)
+        .expect("valid")
+        .build_scene_with_report()
+        .map(|(_, r)| r)
+}
+
+#[test]
+fn a_geotiff_dem_crs_is_checked_against_the_experiment_crs() {
+    let crs_notes = |r: &sylva_exp::SceneReport| {
+        r.notes
+            .iter()
+            .filter(|n| n.contains("EPSG"))
+            .cloned()
+            .collect::<Vec<_>>()
+    };
+    // The same CRS, by code or by a WKT's top-level ID: no note.
+    let same = geotiff_scene("crs: EPSG:32650").expect("builds");
+    assert!(crs_notes(&same).is_empty(), "{:?}", same.notes);
+    let wkt = r#"crs: 'PROJCRS["WGS 84 / UTM zone 50N", BASEGEOGCRS["WGS 84", ID["EPSG", 4326]], ID["EPSG", 32650]]'"#;
+    assert!(crs_notes(&geotiff_scene(wkt).expect("builds")).is_empty());
+    // No `crs:`: the DEM's CRS is not adopted, a note says how to record it.
+    let none = geotiff_scene("").expect("builds");
+    assert!(
+        crs_notes(&none)
+            .iter()
+            .any(|n| n.contains("add `crs: EPSG:32650`")),
+        "{:?}",
+        none.notes
+    );
+    // A WKT without a top-level EPSG code cannot be compared: a note.
+    let anonymous = r#"crs: 'PROJCRS["local", BASEGEOGCRS["WGS 84", ID["EPSG", 4326]]]'"#;
+    let r = geotiff_scene(anonymous).expect("builds");
+    assert!(
+        crs_notes(&r)
+            .iter()
+            .any(|n| n.contains("names no EPSG code")),
+        "{:?}",
+        r.notes
+    );
+    // Another CRS, by code or WKT: an error at the DEM's key naming both.
+    for other in ["crs: EPSG:32651".to_string(), wkt.replace("32650", "32651")] {
+        match geotiff_scene(&other) {
+            Err(sylva_exp::Error::Generate { diagnostic, .. }) => {
+                assert_eq!(diagnostic.path, "scene.ground.dem");
+                let m = &diagnostic.message;
+                assert!(
+                    m.contains("the DEM's CRS is EPSG:32650")
+                        && m.contains("(line 1) is EPSG:32651"),
+                    "{m}"
+                );
+            }
+            other => panic!("expected a CRS error, got {other:?}"),
+        }
+    }
+}
+
+/// The scene is built local to the extent's south-west corner at the floor of the DEM's lowest
+/// point; the ground and a tree keep their world positions as local + origin.
+#[test]
+fn the_scene_is_local_to_the_extent_corner_and_the_lowest_ground() {
+    let yaml = BASE
+        .replace(
+            "[[0, 10], [0, 10]]",
+            "[[412000, 412010], [4312000, 4312010]]",
+        )
+        .replace(
+            "[[2, 3], [12, 4, 1.5]]",
+            "[[412002, 4312003], [412012, 4312004, 1.5]]",
+        );
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::fs::write(
+        dir.path().join("trees.csv"),
+        "x,y,rotation,scale\n412001,4312001,90,2\n412012,4312003,0,1\n",
+    )
+    .expect("write");
+    std::fs::write(dir.path().join("leaves.def"), "0.1 0 0 0 0 0 1\n").expect("write");
+    let file = dir.path().join("exp.yaml");
+    std::fs::write(&file, yaml).expect("write");
+    let scene = sylva_exp::load(&file)
+        .expect("valid")
+        .build_scene()
+        .expect("builds");
+    let base = build(BASE);
+    assert_eq!(scene.origin, [412000.0, 4312000.0, 0.0]);
+    assert_eq!(base.origin, [0.0, 0.0, 0.0]);
+    assert_eq!(scene.tile.x, [0.0, 10.0]);
+    assert_eq!(scene.instances[..3], base.instances[..3]);
+    // Under a DEM the origin's height is the floor of the lowest point (0.2 x + 1500.3 here).
+    let s = dem_scene("open", |x, _| 0.2 * x + 1500.3).expect("builds");
+    assert_eq!(s.origin, [0.0, 0.0, 1500.0]);
+    let g = s.ground_mesh.expect("ground") as usize;
+    let lowest = s.meshes[g]
+        .positions
+        .iter()
+        .map(|p| p.z)
+        .fold(f32::MAX, f32::min);
+    assert!((lowest - 0.3).abs() < 1e-4, "{lowest}");
+}

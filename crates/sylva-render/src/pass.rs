@@ -198,16 +198,27 @@ impl Pass {
                     footprint,
                     z_ref,
                 } => {
-                    let fp = footprint.unwrap_or([scene.tile.x, scene.tile.y]);
-                    let width = whole_cells(&sensor.name, fp[0], *resolution_m, "x")?;
-                    let height = whole_cells(&sensor.name, fp[1], *resolution_m, "y")?;
+                    // The footprint and z_ref are world coordinates; the grid is local.
+                    let [ox, oy, oz] = scene.origin;
+                    let fp = match footprint {
+                        Some([x, y]) => [[x[0] - ox, x[1] - ox], [y[0] - oy, y[1] - oy]],
+                        None => [scene.tile.x, scene.tile.y],
+                    };
+                    let world = footprint.unwrap_or(fp);
+                    let width = whole_cells(&sensor.name, world[0], *resolution_m, "x")?;
+                    let height = whole_cells(&sensor.name, world[1], *resolution_m, "y")?;
                     check_pixels(&sensor.name, width, height)?;
+                    let z_ref = z_ref.map_or(z_ground, |z| z - oz);
+                    for (x, y) in [(fp[0][0], fp[1][0]), (fp[0][1], fp[1][1])] {
+                        sylva_scene::local::check_local("the footprint", [x, y, z_ref])
+                            .map_err(|m| Error::Spec(format!("sensor `{}`: {m}", sensor.name)))?;
+                    }
                     let grid = OrthoGrid {
                         x: [fp[0][0] as f32, fp[0][1] as f32],
                         y: [fp[1][0] as f32, fp[1][1] as f32],
                         width,
                         height,
-                        z_ref: z_ref.unwrap_or(z_ground) as f32,
+                        z_ref: z_ref as f32,
                     };
                     for (vi, view) in sensor.views.iter().enumerate() {
                         let to_sensor = view_direction(&sensor.name, view)?;
@@ -404,18 +415,26 @@ fn finite_vec(sensor: &str, what: &str, v: &[f64; 3]) -> Result<Vec3> {
     Ok(Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32))
 }
 
-/// A camera position: finite and above the ground (where there is one).
+/// A camera position, given in world coordinates: finite, within reach of the local origin
+/// ([`sylva_scene::local::check_local`]) and above the ground (where there is one); returned
+/// local.
 fn camera_position(scene: &Scene, sensor: &str, p: &[f64; 3]) -> Result<Vec3> {
-    let pos = finite_vec(sensor, "position", p)?;
-    if let Some(h) = scene.ground_height_at(p[0], p[1]) {
-        if p[2] <= h {
+    finite_vec(sensor, "position", p)?;
+    let local = scene.to_local(*p);
+    sylva_scene::local::check_local(&format!("the camera position {p:?}"), local)
+        .map_err(|m| Error::Spec(format!("sensor `{sensor}`: {m}")))?;
+    if let Some(h) = scene.ground_height_at(local[0], local[1]) {
+        if local[2] <= h {
             return Err(Error::Spec(format!(
-                "sensor `{sensor}`: the camera at height {} is below the ground ({h:.3} m at x = {}, y = {})",
-                p[2], p[0], p[1]
+                "sensor `{sensor}`: the camera at height {} is below the ground ({:.3} m at x = {}, y = {})",
+                p[2],
+                h + scene.origin[2],
+                p[0],
+                p[1]
             )));
         }
     }
-    Ok(pos)
+    Ok(Vec3::new(local[0] as f32, local[1] as f32, local[2] as f32))
 }
 
 /// The single view of a camera sensor.

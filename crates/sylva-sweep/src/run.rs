@@ -494,6 +494,7 @@ pub fn run_sweep(
             if info.spp_override.is_none() {
                 info.spp_override = opts.spp;
             }
+            info.origin = Some(s.origin);
             info.notes.push(format!(
                 "sweep point {k} of {}: {}",
                 sweep.len(),

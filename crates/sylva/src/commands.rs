@@ -214,15 +214,21 @@ fn run(path: &Path, scene_file: Option<&Path>, args: &RenderArgs) -> anyhow::Res
 
 fn validate(path: &Path) -> anyhow::Result<()> {
     let exp = load(path)?;
-    // A camera's height above a DEM ground is known only once the ground is built: build the
-    // scene for experiments with cameras and check every sensor against it (with the line).
+    // A camera's height above a DEM ground, a DEM's CRS and extent and a tree list's extent
+    // are known only once the files are read: build the scene for experiments with cameras, a
+    // DEM or a tree list, and check every sensor against it (with the line).
     let cameras = exp.sensors.iter().any(|s| {
         matches!(
             s.kind,
             sylva_render::SensorKind::Perspective { .. } | sylva_render::SensorKind::Fisheye { .. }
         )
     });
-    if cameras {
+    let files = exp.dem.is_some()
+        || exp
+            .objects
+            .iter()
+            .any(|o| matches!(o.placement, sylva_exp::Placement::File(_)));
+    if cameras || files {
         let scene = exp.build_scene()?;
         exp.check_render(&scene, None)?;
     }

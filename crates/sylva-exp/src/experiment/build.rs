@@ -18,7 +18,7 @@ use sylva_gen::model::{self, instance_transform};
 use sylva_gen::placement::{self, Placed};
 use sylva_gen::seed::derive;
 use sylva_gen::{terrain, tree};
-use sylva_scene::{Aabb, Boundary, Instance, Mesh, Scene};
+use sylva_scene::{Aabb, Boundary, Instance, Mesh, Scene, Tile};
 
 /// What building the scene achieved, object by object (see [`SceneReport::lines`]).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -198,26 +198,34 @@ impl Experiment {
     /// # Errors
     /// As [`Experiment::build_scene`].
     pub fn build_scene_with_report(&self) -> Result<(Scene, SceneReport)> {
-        let mut scene = Scene::new(self.tile);
+        let mut report = SceneReport::default();
+        // The DEM is read first: its lowest point sets the origin's height.
+        let dem = match (self.ground, &self.dem) {
+            (Some(_), Some(path)) => Some(self.read_dem(path, &mut report)?),
+            _ => None,
+        };
+        let origin = local_origin(&self.tile, dem.as_ref().and_then(|d| d.min_height()));
+        let mut scene = Scene::new(local_tile(&self.tile));
+        scene.origin = origin;
         for m in &self.materials {
             scene.add_material(m.clone());
         }
-        let mut report = SceneReport::default();
-        let terrain = match (self.ground, &self.dem) {
+        let terrain = match (self.ground, dem) {
             (Some(g), Some(dem)) => Some(self.add_terrain(&mut scene, g, dem, &mut report)?),
             (Some(g), None) => {
-                scene.add_flat_ground(0.0, g);
+                // The flat ground is the plane z = 0 of the world.
+                scene.add_flat_ground((0.0 - origin[2]) as f32, g);
                 None
             }
             _ => None,
         };
-        let lists = self.read_tree_lists()?;
+        let lists = self.read_tree_lists(origin, &scene.tile)?;
         let claimed = self.check_species(&lists)?;
         let tile_area = self.tile.area();
         let limits = self.limits();
         let (mut instances, mut triangles) = (0u64, scene_triangles(&scene));
         for obj in &self.objects {
-            let mut placed = self.placements(obj, &lists)?;
+            let mut placed = self.placements(obj, &lists, &scene)?;
             instances += placed.len() as u64;
             if let Some(m) = limits.exceeded("max_instances", "instances of the scene", instances) {
                 return Err(self.gen_err(obj, "placement", sylva_gen::Error::Invalid(m)));
@@ -352,6 +360,9 @@ impl Experiment {
                          (got {p:?})"
                     )));
                 }
+                let at = [p.xy[0], p.xy[1], p.z.unwrap_or(0.0)];
+                sylva_scene::local::check_local("the object", at)
+                    .map_err(|m| bad(format!("{m} (world = local + origin {:?})", scene.origin)))?;
                 let transform =
                     instance_transform(&bounds[v], p, 0.0).map_err(|e| bad(e.to_string()))?;
                 if let Some(a) = leaf_areas[v] {
@@ -397,8 +408,10 @@ impl Experiment {
         }
     }
 
-    /// Reads every tree list the objects use, once each, with the line of each row.
-    fn read_tree_lists(&self) -> Result<Lists> {
+    /// Reads every tree list the objects use, once each, with the line of each row; checks
+    /// that each overlaps the extent and makes its positions local (relative to `origin`,
+    /// wrapped into the local tile `tile` under a periodic boundary).
+    fn read_tree_lists(&self, origin: [f64; 3], tile: &Tile) -> Result<Lists> {
         let mut lists = Lists {
             keys: Vec::new(),
             rows: Vec::new(),
@@ -417,10 +430,23 @@ impl Experiment {
                 ListFormat::Dart => placement::from_dart_objects(&l.path, l.corner),
             }
             .map_err(e)?;
-            if self.tile.boundary == Boundary::Periodic {
-                for p in &mut placed {
-                    p.xy = wrap_xy(p.xy, &self.tile);
+            if let Some(b) = xy_bounds(placed.iter().map(|p| p.xy)) {
+                let [x, y] = [self.tile.x, self.tile.y];
+                if b[0][0] > x[1] || b[0][1] < x[0] || b[1][0] > y[1] || b[1][1] < y[0] {
+                    return Err(e(sylva_gen::Error::Invalid(format!(
+                        "{}: the tree list's positions span {} × {}, which does not overlap \
+                         the extent {} × {}: are the list and `scene.extent` in the same \
+                         coordinates?",
+                        l.path.display(),
+                        span(b[0]),
+                        span(b[1]),
+                        span(x),
+                        span(y)
+                    ))));
                 }
+            }
+            for p in &mut placed {
+                localize(p, origin, tile);
             }
             let lines = std::fs::read_to_string(&l.path)
                 .map(|t| row_lines(&t, l.format))
@@ -520,18 +546,27 @@ impl Experiment {
         Ok(skipped)
     }
 
-    /// The placements of `obj` with their tree-list lines (0 where there is none).
-    fn placements(&self, obj: &Object, lists: &Lists) -> Result<Vec<Row>> {
-        let periodic = self.tile.boundary == Boundary::Periodic;
+    /// The placements of `obj` in the local coordinates of `scene`, with their tree-list lines
+    /// (0 where there is none).
+    fn placements(&self, obj: &Object, lists: &Lists, scene: &Scene) -> Result<Vec<Row>> {
+        let tile = &scene.tile;
+        let periodic = tile.boundary == Boundary::Periodic;
         let placed: Vec<Placed> = match &obj.placement {
-            Placement::At(v) => v.clone(),
+            Placement::At(v) => {
+                let mut v = v.clone();
+                for p in &mut v {
+                    localize(p, scene.origin, tile);
+                }
+                v
+            }
             Placement::Random {
                 count,
                 min_distance,
                 random_rotation,
             } => {
+                // Drawn in the local tile, so that a translated extent gives the same scene.
                 let mut v = placement::random(
-                    [self.tile.x, self.tile.y],
+                    [tile.x, tile.y],
                     *count,
                     *min_distance,
                     periodic,
@@ -549,10 +584,8 @@ impl Experiment {
             Placement::Rows(r) => {
                 let mut v = placement::rows(r, derive_seed(self.seed, "placement", &obj.name))
                     .map_err(|e| self.gen_err(obj, "placement.rows", e))?;
-                if periodic {
-                    for p in &mut v {
-                        p.xy = wrap_xy(p.xy, &self.tile);
-                    }
+                for p in &mut v {
+                    localize(p, scene.origin, tile);
                 }
                 v
             }
@@ -696,38 +729,116 @@ impl Experiment {
         })
     }
 
-    /// Triangulates the DEM into the ground mesh and checks it against the tile.
+    /// A diagnostic at `scene.ground.dem` for the ground object.
+    fn dem_err(&self, message: String) -> Error {
+        let path = "scene.ground.dem".to_string();
+        let (line, column) = self.spans.locate(&path);
+        Error::Generate {
+            object: "ground".into(),
+            diagnostic: Diagnostic {
+                file: self.file.clone(),
+                line,
+                column,
+                path,
+                message,
+            },
+        }
+    }
+
+    /// Reads the DEM, checks its CRS against `crs:` and its extent against the tile.
+    fn read_dem(&self, path: &Path, report: &mut SceneReport) -> Result<terrain::Dem> {
+        let dem = terrain::Dem::read(path, self.limits().max_dem_cells)
+            .map_err(|e| self.dem_err(e.to_string()))?;
+        match (dem.epsg, &self.crs) {
+            (Some(d), Some(crs)) => match crs.authority_epsg() {
+                Some(c) if c != d => {
+                    let (line, _) = self.spans.locate("crs");
+                    return Err(self.dem_err(format!(
+                        "{}: the DEM's CRS is EPSG:{d} (its GeoKeys), the experiment's `crs:` \
+                         (line {line}) is EPSG:{c}: reproject the DEM (gdalwarp -t_srs EPSG:{c}) \
+                         or correct `crs:`",
+                        path.display()
+                    )));
+                }
+                Some(_) => {}
+                None => report.notes.push(format!(
+                    "note: the DEM {} is in EPSG:{d}; the experiment's WKT `crs:` names no EPSG \
+                     code to compare it with",
+                    path.display()
+                )),
+            },
+            (Some(d), None) => report.notes.push(format!(
+                "note: the DEM {} is in EPSG:{d}; add `crs: EPSG:{d}` to the experiment so that \
+                 its outputs record it",
+                path.display()
+            )),
+            (None, _) => {}
+        }
+        if let Some(e) = dem.extent() {
+            let [x, y] = [self.tile.x, self.tile.y];
+            if e[0][0] > x[1] || e[0][1] < x[0] || e[1][0] > y[1] || e[1][1] < y[0] {
+                return Err(self.dem_err(format!(
+                    "{}: the DEM's cell centres span {} × {}, which does not overlap the \
+                     extent {} × {}: are the DEM and `scene.extent` in the same coordinates?",
+                    path.display(),
+                    span(e[0]),
+                    span(e[1]),
+                    span(x),
+                    span(y)
+                )));
+            }
+        }
+        Ok(dem)
+    }
+
+    /// Triangulates the DEM, in the scene's local coordinates, into the ground mesh and checks
+    /// it against the tile.
     fn add_terrain(
         &self,
         scene: &mut Scene,
         material: u32,
-        dem: &Path,
+        mut dem: terrain::Dem,
         report: &mut SceneReport,
     ) -> Result<terrain::Terrain> {
-        let err = |message: String| {
-            let path = "scene.ground.dem".to_string();
-            let (line, column) = self.spans.locate(&path);
-            Error::Generate {
-                object: "ground".into(),
-                diagnostic: Diagnostic {
-                    file: self.file.clone(),
-                    line,
-                    column,
-                    path,
-                    message,
-                },
-            }
-        };
-        let t = terrain::Terrain::from_file_limited(dem, self.limits().max_dem_cells)
-            .map_err(|e| err(e.to_string()))?;
+        let path = self.dem.as_deref().expect("a DEM was read");
+        let err = |message: String| self.dem_err(message);
+        let extent = dem.extent();
+        let o = scene.origin;
+        for p in &mut dem.points {
+            *p = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
+        }
+        let t = terrain::Terrain::from_points(&dem.points, &path.display().to_string())
+            .map_err(|e| err(e.to_string()))?
+            .with_origin(o);
         let [x0, x1] = self.tile.x;
         let [y0, y1] = self.tile.y;
-        for (x, y) in [(x0, y0), (x1, y0), (x1, y1), (x0, y1)] {
-            t.height_at(x, y).map_err(|_| {
-                err(format!(
+        let [lx, ly] = [scene.tile.x, scene.tile.y];
+        for ((x, y), (u, v)) in [(x0, y0), (x1, y0), (x1, y1), (x0, y1)].into_iter().zip([
+            (lx[0], ly[0]),
+            (lx[1], ly[0]),
+            (lx[1], ly[1]),
+            (lx[0], ly[1]),
+        ]) {
+            t.height_at(u, v).map_err(|_| {
+                let mut m = format!(
                     "the terrain does not cover the tile: its corner ({x}, {y}) is outside the \
                      DEM's data"
-                ))
+                );
+                if let Some(e) = extent {
+                    m.push_str(&format!(
+                        ", whose cell centres span {} × {}",
+                        span(e[0]),
+                        span(e[1])
+                    ));
+                }
+                if dem.asc {
+                    m.push_str(
+                        " (an ESRI grid's `xllcorner` is the outer corner of its lower-left cell, \
+                         `xllcenter` that cell's centre: a header that says one and means the \
+                         other shifts the DEM by half a cell)",
+                    );
+                }
+                err(m)
             })?;
         }
         let mesh = t.mesh(material);
@@ -735,24 +846,27 @@ impl Experiment {
             "terrain: {} points, {} triangles from {}",
             t.num_points(),
             mesh.triangles.len(),
-            dem.display()
+            path.display()
         );
         if self.tile.boundary == Boundary::Periodic {
             let b = mesh.bounds();
-            let tol = 1e-6 * (1.0 + x1.abs().max(y1.abs()));
-            if (b.min.x as f64) < x0 - tol
-                || (b.max.x as f64) > x1 + tol
-                || (b.min.y as f64) < y0 - tol
-                || (b.max.y as f64) > y1 + tol
+            let tol = 1e-6 * (1.0 + lx[1].abs().max(ly[1].abs()));
+            if (b.min.x as f64) < lx[0] - tol
+                || (b.max.x as f64) > lx[1] + tol
+                || (b.min.y as f64) < ly[0] - tol
+                || (b.max.y as f64) > ly[1] + tol
             {
                 return Err(err(format!(
                     "the terrain reaches beyond the periodic tile ({}..{} × {}..{} against \
                      {x0}..{x1} × {y0}..{y1}): crop the DEM to the tile, or use `boundary: open`",
-                    b.min.x, b.max.x, b.min.y, b.max.y
+                    b.min.x as f64 + o[0],
+                    b.max.x as f64 + o[0],
+                    b.min.y as f64 + o[1],
+                    b.max.y as f64 + o[1]
                 )));
             }
             let step = t
-                .edge_mismatch([self.tile.x, self.tile.y], 64)
+                .edge_mismatch([lx, ly], 64)
                 .map_err(|e| err(e.to_string()))?;
             if step > MAX_SEAM_STEP_M {
                 return Err(err(format!(
@@ -772,6 +886,48 @@ impl Experiment {
         scene.ground_mesh = Some(id);
         Ok(t)
     }
+}
+
+/// The world coordinates of the scene's local origin: the extent's south-west corner exactly as
+/// written, at the floor of the DEM's lowest height (0 without a DEM). Translating the inputs
+/// by a vector of whole metres translates the origin by exactly that vector, so the local
+/// coordinates, and the images, do not change.
+fn local_origin(tile: &Tile, ground_min: Option<f64>) -> [f64; 3] {
+    [tile.x[0], tile.y[0], ground_min.map_or(0.0, f64::floor)]
+}
+
+/// The tile in local coordinates: [0, width] × [0, depth].
+fn local_tile(tile: &Tile) -> Tile {
+    Tile {
+        x: [0.0, tile.width()],
+        y: [0.0, tile.depth()],
+        boundary: tile.boundary,
+    }
+}
+
+/// Makes a world placement local (relative to `origin`), wrapped into the local `tile` under a
+/// periodic boundary.
+fn localize(p: &mut Placed, origin: [f64; 3], tile: &Tile) {
+    p.xy = [p.xy[0] - origin[0], p.xy[1] - origin[1]];
+    if tile.boundary == Boundary::Periodic {
+        p.xy = wrap_xy(p.xy, tile);
+    }
+    p.z = p.z.map(|z| z - origin[2]);
+}
+
+/// The bounding box [[x_min, x_max], [y_min, y_max]] of `points`; `None` for none.
+fn xy_bounds(points: impl Iterator<Item = [f64; 2]>) -> Option<[[f64; 2]; 2]> {
+    points.fold(None, |b, [x, y]| {
+        Some(match b {
+            None => [[x, x], [y, y]],
+            Some([[x0, x1], [y0, y1]]) => [[x0.min(x), x1.max(x)], [y0.min(y), y1.max(y)]],
+        })
+    })
+}
+
+/// `lo..hi` for messages.
+fn span(r: [f64; 2]) -> String {
+    format!("{}..{}", r[0], r[1])
 }
 
 /// Triangles of the meshes already in `scene` (the ground).
