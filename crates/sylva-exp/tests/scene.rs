@@ -293,10 +293,18 @@ fn the_scene_is_local_to_the_extent_corner_and_the_lowest_ground() {
     std::fs::write(dir.path().join("leaves.def"), "0.1 0 0 0 0 0 1\n").expect("write");
     let file = dir.path().join("exp.yaml");
     std::fs::write(&file, yaml).expect("write");
-    let scene = sylva_exp::load(&file)
+    let (scene, report) = sylva_exp::load(&file)
         .expect("valid")
-        .build_scene()
+        .build_scene_with_report()
         .expect("builds");
+    assert!(
+        report
+            .notes
+            .iter()
+            .any(|n| n.starts_with("local origin (412000, 4312000, 0)")),
+        "{:?}",
+        report.notes
+    );
     let base = build(BASE);
     assert_eq!(scene.origin, [412000.0, 4312000.0, 0.0]);
     assert_eq!(base.origin, [0.0, 0.0, 0.0]);

@@ -104,8 +104,8 @@ impl Scene {
             .fold(Aabb::EMPTY, Aabb::union)
     }
 
-    /// Mean height of the ground mesh's instances, weighted by horizontal triangle area; `None`
-    /// without ground.
+    /// Mean (local) height of the ground mesh's instances, weighted by horizontal triangle area;
+    /// `None` without ground.
     pub fn ground_mean_height(&self) -> Option<f64> {
         self.ground_mesh?;
         let mut sum = 0.0f64;
@@ -132,8 +132,9 @@ impl Scene {
             })
     }
 
-    /// Height of the ground at (`x`, `y`): the highest ground triangle over that point (wrapped
-    /// into the tile), or `None` without ground or where no ground triangle covers it.
+    /// Height of the ground at the local (`x`, `y`), local too: the highest ground triangle over
+    /// that point (wrapped into the tile), or `None` without ground or where no ground triangle
+    /// covers it.
     pub fn ground_height_at(&self, x: f64, y: f64) -> Option<f64> {
         self.ground_mesh?;
         let wrap = |v: f64, lo: f64, hi: f64| lo + (v - lo).rem_euclid(hi - lo);

@@ -389,6 +389,13 @@ impl Experiment {
             report.objects.push(o);
         }
         scene.validate()?;
+        if origin != [0.0; 3] {
+            report.notes.push(format!(
+                "local origin ({}, {}, {}): the scene's geometry is relative to it (world = \
+                 local + origin)",
+                origin[0], origin[1], origin[2]
+            ));
+        }
         Ok((scene, report))
     }
 
