@@ -265,7 +265,7 @@ fn translated_experiments_render_alike_on_vulkan_within_noise() {
 #[test]
 fn a_camera_ten_thousand_kilometres_away_is_refused_at_its_line() {
     let dir = tempfile::tempdir().unwrap();
-    let exp = translated(dir.path(), OFFSETS[1]);
+    translated(dir.path(), OFFSETS[1]);
     let path = dir.path().join("experiment.yaml");
     let yaml = std::fs::read_to_string(&path).unwrap();
     let far = yaml.replace(
@@ -274,7 +274,6 @@ fn a_camera_ten_thousand_kilometres_away_is_refused_at_its_line() {
     );
     assert_ne!(far, yaml, "the camera line was found");
     std::fs::write(&path, far).unwrap();
-    drop(exp);
     let exp = sylva_exp::load(&path).unwrap();
     let scene = exp.build_scene().unwrap();
     let e = exp.check_render(&scene, None).unwrap_err().to_string();
