@@ -31,9 +31,8 @@ impl SceneFrame {
     /// The frame of `scene`.
     pub fn of(scene: &Scene) -> SceneFrame {
         SceneFrame {
-            // The one place the local origin enters the outputs. Scenes are built in world
-            // coordinates until they carry their own origin; then this is `scene.origin`.
-            origin: [0.0; 3],
+            // The one place the local origin enters the outputs.
+            origin: scene.origin,
             tile: [scene.tile.x, scene.tile.y],
             z_ground: scene.ground_mean_height().unwrap_or(0.0),
         }

@@ -364,6 +364,9 @@ struct Buffer {
 struct SylvaExtras {
     version: u32,
     tile: Tile,
+    /// World coordinates of the local origin (absent in files written before it existed: 0).
+    #[serde(default)]
+    origin: [f64; 3],
     ground_mesh: Option<u32>,
     materials: Vec<MaterialJson>,
     meshes: Vec<MeshJson>,
@@ -717,6 +720,7 @@ fn encode(scene: &Scene, provenance: Option<&Provenance>) -> Result<(Vec<u8>, Ve
     let extras = SylvaExtras {
         version: FORMAT_VERSION,
         tile: scene.tile,
+        origin: scene.origin,
         ground_mesh: scene.ground_mesh,
         materials: scene
             .materials
@@ -1301,6 +1305,7 @@ fn decode(bytes: &[u8]) -> Res<(Scene, Option<Provenance>)> {
         materials,
         tile: extras.tile,
         ground_mesh: extras.ground_mesh,
+        origin: extras.origin,
     };
     scene.validate().map_err(|e| e.to_string())?;
     Ok((scene, extras.provenance))

@@ -704,6 +704,7 @@ impl PointRunner {
         let t = Instant::now();
         let summary = if settings.images {
             let mut info = settings.info.clone();
+            info.origin = Some(s.origin);
             info.notes.push(format!(
                 "sweep point {k} of {}: {}",
                 sweep.len(),
