@@ -74,6 +74,35 @@ fn the_default_experiment_runs_end_to_end_and_writes_every_output() {
     let run: serde_json::Value =
         serde_json::from_slice(&read(&out.join("run.json"))).expect("run.json is JSON");
     assert_eq!(run["backend"], "cpu", "{run}");
+    // Every top-level stage is recorded once, in order, and their sum is run.json's
+    // `stages_seconds`, which cannot exceed the process's wall time up to run.json (the process
+    // start is read to 10 ms).
+    let timings = run["timings"].as_array().expect("timings");
+    let top: Vec<(&str, f64)> = timings
+        .iter()
+        .map(|t| (t["stage"].as_str().unwrap(), t["seconds"].as_f64().unwrap()))
+        .filter(|(s, _)| sylva_render::TOP_LEVEL_STAGES.contains(s))
+        .collect();
+    let names: Vec<&str> = top.iter().map(|(s, _)| *s).collect();
+    assert_eq!(
+        names,
+        [
+            "process_start",
+            "load",
+            "generate",
+            "backend_setup",
+            "check_render",
+            "render",
+            "scene_hash",
+            "write_outputs"
+        ],
+        "{run}"
+    );
+    let sum: f64 = top.iter().map(|(_, t)| t).sum();
+    let stages = run["stages_seconds"].as_f64().expect("stages_seconds");
+    let wall = run["wall_seconds"].as_f64().expect("wall_seconds");
+    assert!((sum - stages).abs() < 1e-9, "{sum} vs {stages}");
+    assert!(stages <= wall + 0.03, "stages {stages} s > wall {wall} s");
     let summary = String::from_utf8(read(&out.join("summary.csv"))).expect("utf-8");
     assert!(
         summary.starts_with("sensor,view_zenith,view_azimuth,band,quantity,value,stderr"),

@@ -305,15 +305,7 @@ fn figure_commands_draw_tiny_experiments() {
     let csv = std::fs::read_to_string(figs.join("table1.csv")).expect("table1.csv");
     assert_eq!(csv.lines().count(), 3, "{csv}");
     // The row's total is the sum of run.json's top-level stages, to CSV precision.
-    let total: f64 = run["timings"]
-        .as_array()
-        .expect("timings")
-        .iter()
-        .filter(|t| {
-            ["load", "generate", "render", "write_outputs"].contains(&t["stage"].as_str().unwrap())
-        })
-        .map(|t| t["seconds"].as_f64().unwrap())
-        .sum();
+    let total = run["stages_seconds"].as_f64().expect("stages_seconds");
     let row_total: f64 = csv
         .lines()
         .nth(2)

@@ -31,6 +31,9 @@ pub struct RunInfo {
     pub scene_file: Option<PathBuf>,
     /// The backend the user asked for (`auto`, `vulkan`, `cpu`), if the caller knows it.
     pub backend_requested: Option<String>,
+    /// When the process started, if the caller knows it: `run.json` then has `wall_seconds`
+    /// from it to writing `run.json`, to compare with `stages_seconds`.
+    pub process_started: Option<std::time::Instant>,
 }
 
 /// The quantity of a `summary.csv` row.
@@ -305,6 +308,10 @@ struct RunJson<'a> {
     nodata_pixels: u64,
     rays: u64,
     timings: Vec<TimingJson>,
+    /// The sum of the top-level stages ([`sylva_render::TOP_LEVEL_STAGES`]).
+    stages_seconds: f64,
+    /// Process start to writing `run.json`, when the caller knows the start.
+    wall_seconds: Option<f64>,
     quicklooks: Vec<QuicklookJson>,
     notes: &'a [String],
 }
@@ -924,6 +931,12 @@ pub fn write_outputs(
         sensors: sensors_json,
         nodata_pixels: nodata_total,
         rays: render.rays,
+        stages_seconds: timings
+            .iter()
+            .filter(|t| sylva_render::TOP_LEVEL_STAGES.contains(&t.stage.as_str()))
+            .map(|t| t.seconds)
+            .sum(),
+        wall_seconds: extra.process_started.map(|t| t.elapsed().as_secs_f64()),
         timings,
         quicklooks,
         notes: &extra.notes,

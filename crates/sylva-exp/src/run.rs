@@ -51,19 +51,23 @@ pub fn render_scene(
     renderer: &mut dyn Renderer,
     opts: &RunOptions<'_>,
 ) -> Result<RunReport> {
+    let t = Instant::now();
     exp.check_spp_override(opts.spp)?;
     // Spec problems that only the scene shows (a camera below a DEM ground) at their line.
     exp.check_render(scene, opts.spp)?;
     let spec = exp.render_spec(opts.spp);
+    let mut info = opts.info.clone();
+    info.timings.push(seconds_since(t, "check_render"));
     let t = Instant::now();
     let render = renderer.render(scene, &spec, opts.progress)?;
-    let mut info = opts.info.clone();
     info.timings.push(seconds_since(t, "render"));
     if info.spp_override.is_none() {
         info.spp_override = opts.spp;
     }
     let out_dir = opts.output.clone().unwrap_or_else(|| exp.output.clone());
+    let t = Instant::now();
     let scene_hash = scene.content_hash();
+    info.timings.push(seconds_since(t, "scene_hash"));
     let outputs = write_outputs(exp, &scene_hash, &render, &out_dir, &info)?;
     Ok(RunReport {
         scene_stats: scene.stats(),

@@ -313,7 +313,24 @@ fn run_json_describes_the_run() {
         .map(|t| t["stage"].as_str().expect("stage"))
         .collect();
     // The caller's stages (with the whole render), then the backend's, then the writing.
-    assert_eq!(stages, ["generate", "render", "trace", "write_outputs"]);
+    assert_eq!(
+        stages,
+        [
+            "generate",
+            "check_render",
+            "render",
+            "scene_hash",
+            "trace",
+            "write_outputs"
+        ]
+    );
+    // `stages_seconds` sums the top-level stages (all but the backend's `trace`); without a
+    // process start from the caller there is no wall time.
+    let seconds = |i: usize| j["timings"][i]["seconds"].as_f64().expect("seconds");
+    let top = seconds(0) + seconds(1) + seconds(2) + seconds(3) + seconds(5);
+    let sum = j["stages_seconds"].as_f64().expect("stages_seconds");
+    assert!((sum - top).abs() <= 1e-12 * top.max(1.0), "{sum} vs {top}");
+    assert!(j["wall_seconds"].is_null(), "{}", j["wall_seconds"]);
     let scene_hash = exp.build_scene().expect("scene").content_hash();
     assert_eq!(j["scene_hash"], scene_hash);
     // The thermal quick look's colour range is recorded: sensor n spans 290..295.5 K.

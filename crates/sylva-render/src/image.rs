@@ -81,6 +81,25 @@ pub struct ViewImage {
     pub gap: Option<BandImage>,
 }
 
+/// The top-level stages of a run, in order, whose sum is the run's wall time up to `run.json`:
+/// the process's start before any work, loading the experiment, reading or generating the
+/// scene, setting the backend up (Vulkan: `vulkan_instance_device` and `pipeline`; the rest
+/// of it `backend_setup`), checking the spec against the scene, the render, hashing the scene
+/// and writing the outputs. Every other stage (`trace`, `blas_build`, ...) lies inside one.
+pub const TOP_LEVEL_STAGES: [&str; 11] = [
+    "process_start",
+    "load",
+    "read_scene",
+    "generate",
+    "vulkan_instance_device",
+    "pipeline",
+    "backend_setup",
+    "check_render",
+    "render",
+    "scene_hash",
+    "write_outputs",
+];
+
 /// A named stage's wall-clock time.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Timing {

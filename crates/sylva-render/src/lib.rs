@@ -16,7 +16,7 @@ pub mod rounds;
 mod spec;
 
 pub use error::{Error, Result};
-pub use image::{BandImage, Render, Timing, ViewImage};
+pub use image::{BandImage, Render, Timing, ViewImage, TOP_LEVEL_STAGES};
 pub use pass::{Pass, PassCamera, PassMaterial, PassView};
 pub use spec::{Band, BandKind, RenderSpec, Sensor, SensorKind, StderrTarget, Sun, View};
 

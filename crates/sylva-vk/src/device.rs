@@ -387,6 +387,8 @@ pub(crate) struct RtLimits {
 pub(crate) struct Context {
     pub info: DeviceInfo,
     pub limits: RtLimits,
+    /// What identifies the device's pipeline-cache data.
+    pub cache_key: crate::pipeline_cache::DeviceKey,
     pub queue: vk::Queue,
     pub pool: vk::CommandPool,
     pub accel: ash::khr::acceleration_structure::Device,
@@ -431,6 +433,12 @@ impl Context {
         // SAFETY: the device has both extensions (checked by `choose`).
         unsafe { instance.get_physical_device_properties2(pd, &mut props2) };
         let limits_v = props2.properties.limits;
+        let cache_key = crate::pipeline_cache::DeviceKey {
+            vendor_id: props2.properties.vendor_id,
+            device_id: props2.properties.device_id,
+            driver_version: props2.properties.driver_version,
+            uuid: props2.properties.pipeline_cache_uuid,
+        };
         let limits = RtLimits {
             handle_size: rt_props.shader_group_handle_size,
             handle_alignment: rt_props.shader_group_handle_alignment,
@@ -517,6 +525,7 @@ impl Context {
         Ok(Context {
             info,
             limits,
+            cache_key,
             queue,
             pool,
             accel,

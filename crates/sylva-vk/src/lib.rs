@@ -12,6 +12,10 @@
 //! committed SPIR-V and needs no shader compiler to build. It deliberately knows nothing of
 //! files, YAML or the CPU renderer.
 //!
+//! Compiled pipelines persist in an on-disk `VkPipelineCache` ([`CacheDir`]: `$SYLVA_CACHE_DIR`,
+//! else the platform cache folder), keyed by device, driver and SPIR-V; no problem of that file
+//! can fail a render ([`PipelineCacheReport`] carries its notes).
+//!
 //! Environment: `SYLVA_VK_VALIDATION=1` enables the Khronos validation layer (Debian
 //! `vulkan-validationlayers`). `SYLVA_VK_FAULT=no_loader|no_device|oom|device_lost` is test-only
 //! fault injection: loading the loader, enumerating devices, the render's first allocation or its
@@ -25,9 +29,11 @@ mod device;
 mod error;
 pub mod mirror;
 mod pipeline;
+mod pipeline_cache;
 mod render;
 mod shaders;
 
 pub use device::{list_devices, DeviceInfo, DeviceSelector, DeviceType};
 pub use error::{Error, Result};
-pub use render::{RenderStats, VulkanRenderer};
+pub use pipeline_cache::{CacheDir, PipelineCacheReport};
+pub use render::{RenderStats, VulkanOptions, VulkanRenderer};

@@ -56,7 +56,8 @@ fn align_up(v: u64, a: u64) -> u64 {
 impl RtPipeline {
     /// Creates the pipeline for passes of `n_bands` bands (the raygen shader's specialisation
     /// constant `N_BANDS`) from the embedded SPIR-V and fills its shader binding table.
-    pub fn new(ctx: &Context, n_bands: u32) -> Result<RtPipeline> {
+    /// Compiled pipelines come from and go into `cache`.
+    pub fn new(ctx: &Context, n_bands: u32, cache: vk::PipelineCache) -> Result<RtPipeline> {
         let d = &ctx.device;
         let rt_stages = vk::ShaderStageFlags::RAYGEN_KHR | vk::ShaderStageFlags::CLOSEST_HIT_KHR;
         let storage = |b: u32, stages: vk::ShaderStageFlags| {
@@ -171,7 +172,7 @@ impl RtPipeline {
         let created = unsafe {
             ctx.rt.create_ray_tracing_pipelines(
                 vk::DeferredOperationKHR::null(),
-                vk::PipelineCache::null(),
+                cache,
                 &info,
                 None,
             )

@@ -6,6 +6,7 @@ use crate::buffer::{Accel, Buffer, BufferDesc};
 use crate::device::{fault, Context, DeviceSelector};
 use crate::error::{Error, Result};
 use crate::pipeline::{RtPipeline, COUNT_OUTSIDE, RAY_COUNTER_SLOTS};
+use crate::pipeline_cache::{CacheDir, PipelineCache, PipelineCacheReport};
 use ash::vk;
 use std::time::Instant;
 use sylva_optics::gpu::{
@@ -42,8 +43,9 @@ const MAX_LAUNCH_VIEWS: u64 = 65_535;
 /// What the last render measured, beyond [`Render`]: device memory and structure sizes.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct RenderStats {
-    /// Stage timings, as in [`Render::timings`]: `upload`, `blas_build`, `tlas_build`, `trace`,
-    /// `readback` (seconds).
+    /// Stage timings, as in [`Render::timings`]: `render_pipeline` (only when the pass's band
+    /// count had no pipeline yet), `upload`, `blas_build`, `tlas_build`, `trace`, `readback`
+    /// (seconds).
     pub timings: Vec<Timing>,
     /// Most device-local memory alive at once during the render, as the sum of the allocations
     /// (bytes), including the pipeline's shader binding table.
@@ -93,31 +95,77 @@ struct SceneCache {
 /// the material table; any other geometry frees the old structures before building new ones.
 /// [`VulkanRenderer::accel_builds`] counts the builds.
 pub struct VulkanRenderer {
-    // Field order is drop order: the cached structures and the pipelines before the context
-    // that owns the device.
+    // Field order is drop order: the cached structures and the pipelines before the pipeline
+    // cache and the context that owns the device.
     cache: Option<SceneCache>,
     /// One pipeline per band count (index n − 1), created when first needed.
     pipelines: Vec<Option<RtPipeline>>,
+    pipeline_cache: PipelineCache,
     ctx: Context,
     paths_per_launch: u64,
     max_views_per_launch: u32,
     stats: Option<RenderStats>,
     accel_builds: u64,
+    setup_timings: Vec<Timing>,
+}
+
+/// How [`VulkanRenderer::with_options`] sets the renderer up.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct VulkanOptions {
+    /// The band count whose pipeline is created with the renderer (a run's band count), so that
+    /// a broken driver fails at once and the render itself compiles nothing. Other band counts
+    /// get theirs when first rendered. Clamped to 1..=[`sylva_optics::MAX_BANDS`].
+    pub bands: usize,
+    /// Where compiled pipelines persist between processes.
+    pub pipeline_cache: CacheDir,
+}
+
+impl Default for VulkanOptions {
+    /// Red + NIR, the common pass; the platform cache folder.
+    fn default() -> Self {
+        VulkanOptions {
+            bands: 2,
+            pipeline_cache: CacheDir::Platform,
+        }
+    }
 }
 
 impl VulkanRenderer {
-    /// Opens the device `selector` picks and creates the pipeline for two-band passes.
+    /// Opens the device `selector` picks and creates the pipeline for two-band passes, with the
+    /// platform pipeline cache ([`VulkanOptions::default`]).
     ///
     /// # Errors
     /// [`Error::NoLoader`] without a Vulkan loader, [`Error::NoDevice`] when nothing matches
     /// (for [`DeviceSelector::Auto`]: no hardware ray-tracing GPU), [`Error::Unsupported`]
     /// naming what a selected device lacks, or a failed Vulkan call.
     pub fn new(selector: DeviceSelector) -> Result<VulkanRenderer> {
+        Self::with_options(selector, &VulkanOptions::default())
+    }
+
+    /// Opens the device `selector` picks and creates the pipeline for `options.bands` bands
+    /// through the persistent cache `options.pipeline_cache`.
+    ///
+    /// # Errors
+    /// As [`VulkanRenderer::new`]; a problem of the cache file never is one.
+    pub fn with_options(
+        selector: DeviceSelector,
+        options: &VulkanOptions,
+    ) -> Result<VulkanRenderer> {
+        let t0 = Instant::now();
         let ctx = Context::new(&selector)?;
-        // Red + NIR, the common pass, is created now so that a broken driver fails here.
+        let device_t = timing("vulkan_instance_device", t0);
+        let t0 = Instant::now();
+        let mut pipeline_cache = PipelineCache::open(
+            &ctx.device,
+            &ctx.cache_key,
+            options.pipeline_cache.resolve(),
+        )?;
+        let bands = options.bands.clamp(1, sylva_optics::MAX_BANDS);
         let mut pipelines: Vec<Option<RtPipeline>> =
             (0..sylva_optics::MAX_BANDS).map(|_| None).collect();
-        pipelines[1] = Some(RtPipeline::new(&ctx, 2)?);
+        pipelines[bands - 1] = Some(RtPipeline::new(&ctx, bands as u32, pipeline_cache.raw)?);
+        pipeline_cache.save();
+        let pipeline_t = timing("pipeline", t0);
         let paths_per_launch = if ctx.info.device_type == crate::DeviceType::Cpu {
             CPU_PATHS_PER_LAUNCH
         } else {
@@ -126,12 +174,27 @@ impl VulkanRenderer {
         Ok(VulkanRenderer {
             cache: None,
             pipelines,
+            pipeline_cache,
             ctx,
             paths_per_launch,
             max_views_per_launch: u32::MAX,
             stats: None,
             accel_builds: 0,
+            setup_timings: vec![device_t, pipeline_t],
         })
+    }
+
+    /// How long setting the renderer up took: `vulkan_instance_device` (loading Vulkan, the
+    /// instance, choosing and creating the device) and `pipeline` (the pipeline cache file and
+    /// the first pipeline), in seconds.
+    pub fn setup_timings(&self) -> &[Timing] {
+        &self.setup_timings
+    }
+
+    /// What the persistent pipeline cache did: its file, the bytes it seeded the driver with,
+    /// whether it was written, and its notes (at most one line per problem).
+    pub fn pipeline_cache_report(&self) -> &PipelineCacheReport {
+        self.pipeline_cache.report()
     }
 
     /// The device in use.
@@ -265,11 +328,16 @@ impl VulkanRenderer {
     ) -> Result<Render> {
         let pass = Pass::new(scene, spec)?;
         let n = pass.n_bands;
+        let mut timings = Vec::new();
         if self.pipelines[n - 1].is_none() {
-            self.pipelines[n - 1] = Some(RtPipeline::new(&self.ctx, n as u32)?);
+            // A band count other than the one created with the renderer.
+            let t0 = Instant::now();
+            let raw = self.pipeline_cache.raw;
+            self.pipelines[n - 1] = Some(RtPipeline::new(&self.ctx, n as u32, raw)?);
+            self.pipeline_cache.save();
+            timings.push(timing("render_pipeline", t0));
         }
         self.ctx.reset_memory_peak();
-        let mut timings = Vec::new();
         let mut stats = RenderStats::default();
 
         // Upload: pass constants and materials (every render: they carry the optics and

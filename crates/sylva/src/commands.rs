@@ -10,16 +10,16 @@ use sylva_exp::{Experiment, RunInfo, RunOptions, RunReport};
 use sylva_render::Timing;
 use sylva_scene::{Scene, SceneStats};
 
-/// Runs the parsed command.
-pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
+/// Runs the parsed command; `started` is when the process started (for `run.json`'s wall time).
+pub fn dispatch(cli: Cli, started: Instant) -> anyhow::Result<()> {
     match cli.command {
         Command::Generate { experiment, output } => generate(&experiment, output),
         Command::Render {
             experiment,
             scene,
             render,
-        } => run(&experiment, scene.as_deref(), &render),
-        Command::Run { experiment, render } => run(&experiment, None, &render),
+        } => run(&experiment, scene.as_deref(), &render, started),
+        Command::Run { experiment, render } => run(&experiment, None, &render, started),
         Command::Validate { experiment } => validate(&experiment),
         Command::Devices => devices(),
         Command::Sweep {
@@ -138,16 +138,30 @@ fn generate(path: &Path, output: Option<PathBuf>) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn run(path: &Path, scene_file: Option<&Path>, args: &RenderArgs) -> anyhow::Result<()> {
+fn run(
+    path: &Path,
+    scene_file: Option<&Path>,
+    args: &RenderArgs,
+    started: Instant,
+) -> anyhow::Result<()> {
     let t = Instant::now();
+    // Everything before this line: the process's start (loader, runtime) and parsing arguments.
+    let process_start = Timing {
+        stage: "process_start".into(),
+        seconds: t.duration_since(started).as_secs_f64(),
+    };
     let exp = load(path)?;
     let mut info = RunInfo {
-        timings: vec![Timing {
-            stage: "load".into(),
-            seconds: t.elapsed().as_secs_f64(),
-        }],
+        timings: vec![
+            process_start,
+            Timing {
+                stage: "load".into(),
+                seconds: t.elapsed().as_secs_f64(),
+            },
+        ],
         backend_requested: Some(args.backend.name().into()),
         spp_override: args.spp,
+        process_started: Some(started),
         ..RunInfo::default()
     };
     let scene: Scene = match scene_file {
@@ -172,8 +186,14 @@ fn run(path: &Path, scene_file: Option<&Path>, args: &RenderArgs) -> anyhow::Res
             s
         }
     };
-    let mut chosen = backend::choose(args.backend, args.device.as_deref(), args.threads)?;
+    let mut chosen = backend::choose(
+        args.backend,
+        args.device.as_deref(),
+        args.threads,
+        exp.bands.len(),
+    )?;
     info.notes.append(&mut chosen.notes);
+    info.timings.append(&mut chosen.timings);
     let bar = Bar::new(args.quiet);
     let opts = RunOptions {
         output: args.output.clone(),
@@ -277,7 +297,9 @@ fn bench(
     let mut renderers: Vec<BenchRenderer> = Vec::new();
     for name in backends {
         renderers.push(match name.as_str() {
-            "vulkan" => BenchRenderer::Vulkan(Box::new(backend::vulkan(device)?)),
+            "vulkan" => {
+                BenchRenderer::Vulkan(Box::new(backend::vulkan(device, if tir { 3 } else { 2 })?))
+            }
             "cpu" => BenchRenderer::Cpu(sylva_cpu::CpuRenderer::new(None)),
             other => anyhow::bail!("unknown bench backend `{other}` (use vulkan, cpu)"),
         });
@@ -355,7 +377,12 @@ fn sweep(
                 .map_err(|e| anyhow::anyhow!("--shard {s}: {e}"))
         })
         .transpose()?;
-    let mut chosen = backend::choose(args.backend, args.device.as_deref(), args.threads)?;
+    let mut chosen = backend::choose(
+        args.backend,
+        args.device.as_deref(),
+        args.threads,
+        sweep.base.bands.len(),
+    )?;
     let bar = Bar::new(args.quiet);
     let points = sylva_sweep::PointsAsProgress(&bar);
     let mut info = RunInfo {

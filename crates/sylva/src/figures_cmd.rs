@@ -970,7 +970,7 @@ fn fmt_res(r: f64) -> String {
 /// Stages a renderer reports inside `render` that build the acceleration structure.
 const ACCEL_STAGES: [&str; 3] = ["bvh_build", "blas_build", "tlas_build"];
 /// The top-level stages of `run.json`, whose sum is the run's total.
-const TOP_STAGES: [&str; 5] = ["load", "read_scene", "generate", "render", "write_outputs"];
+const TOP_STAGES: [&str; 11] = sylva_render::TOP_LEVEL_STAGES;
 
 fn stage_sum(timings: &[(String, f64)], names: &[&str]) -> Option<f64> {
     let v: Vec<f64> = timings
@@ -983,8 +983,9 @@ fn stage_sum(timings: &[(String, f64)], names: &[&str]) -> Option<f64> {
 
 /// A Table 1 row from a run's `run.json`: generation = `generate`, AS build = `bvh_build` (CPU)
 /// or `blas_build` + `tlas_build` (Vulkan), render = `render` − AS build (upload, trace and
-/// readback), write = `write_outputs`, total = the sum of the top-level stages (`load`,
-/// `read_scene`, `generate`, `render`, `write_outputs`). Missing stages are NaN.
+/// readback), write = `write_outputs`, total = the sum of the top-level stages
+/// ([`sylva_render::TOP_LEVEL_STAGES`]: process start, load, generation or reading, backend
+/// setup, render, writing). Missing stages are NaN.
 pub(crate) fn run_row(run: &RunMeta) -> RunTimeRow {
     let t = &run.timings;
     let nan = f64::NAN;

@@ -11,12 +11,41 @@ mod progress;
 use clap::Parser;
 
 fn main() {
+    let started = process_started();
     install_panic_message();
     let cli = cli::Cli::parse();
-    if let Err(err) = commands::dispatch(cli) {
+    if let Err(err) = commands::dispatch(cli, started) {
         eprintln!("error: {}", error_paragraph(&err));
         std::process::exit(1);
     }
+}
+
+/// When the process started: now less its age where the system tells it (Linux `/proc`, to
+/// 10 ms), else now.
+fn process_started() -> std::time::Instant {
+    let now = std::time::Instant::now();
+    process_age()
+        .and_then(|age| now.checked_sub(age))
+        .unwrap_or(now)
+}
+
+/// The process's age from `/proc/self/stat` (start time in clock ticks after boot) and
+/// `/proc/uptime`.
+fn process_age() -> Option<std::time::Duration> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Field 22; the command name (field 2) is in parentheses and may hold spaces.
+    let after_name = &stat[stat.rfind(')')? + 1..];
+    let ticks: f64 = after_name.split_whitespace().nth(19)?.parse().ok()?;
+    let uptime: f64 = std::fs::read_to_string("/proc/uptime")
+        .ok()?
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()?;
+    // SAFETY: sysconf has no preconditions.
+    let hz = unsafe { libc::sysconf(libc::_SC_CLK_TCK) };
+    let age = uptime - ticks / if hz > 0 { hz as f64 } else { 100.0 };
+    (age.is_finite() && age >= 0.0).then(|| std::time::Duration::from_secs_f64(age))
 }
 
 /// The error and its causes as one paragraph (`a: b: c`), skipping causes already quoted.
