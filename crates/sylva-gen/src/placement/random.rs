@@ -49,7 +49,7 @@ pub(super) fn random(
     while out.len() < count {
         let p = [x0 + w * rng.random::<f64>(), y0 + h * rng.random::<f64>()];
         let local = [p[0] - x0, p[1] - y0];
-        if d > 0.0 && grid.too_close(local, &out, x0, y0) {
+        if d > 0.0 && grid.too_close(local) {
             failures += 1;
             if failures >= MAX_CONSECUTIVE_FAILURES {
                 return Err(Error::Invalid(format!(
@@ -63,7 +63,7 @@ pub(super) fn random(
         }
         failures = 0;
         if d > 0.0 {
-            grid.insert(local, out.len() as u32);
+            grid.insert(local, p, [x0, y0]);
         }
         out.push(Placed::at(p[0], p[1]));
     }
@@ -71,6 +71,9 @@ pub(super) fn random(
 }
 
 /// Cells at least `d` wide, so that only the 3 × 3 neighbourhood can hold points closer than d.
+/// Each cell's points form a linked list through `next` (no allocation per cell or per dart),
+/// and the points' coordinates relative to the extent's corner are kept in `local`, in the
+/// order they were placed.
 struct Grid {
     nx: usize,
     ny: usize,
@@ -79,8 +82,16 @@ struct Grid {
     h: f64,
     d2: f64,
     periodic: bool,
-    cells: Vec<Vec<u32>>,
+    /// Per cell, the last point inserted into it (`NONE` for none).
+    head: Vec<u32>,
+    /// Per point, the point inserted into its cell before it (`NONE` for none).
+    next: Vec<u32>,
+    /// Per point, `xy − corner`, exactly as the distance test computes it.
+    local: Vec<[f64; 2]>,
 }
+
+/// No point (an empty cell or the end of a cell's list).
+const NONE: u32 = u32::MAX;
 
 impl Grid {
     fn new(w: f64, h: f64, d: f64, count: usize, periodic: bool) -> Self {
@@ -97,11 +108,13 @@ impl Grid {
             h,
             d2: d * d,
             periodic,
-            cells: if d > 0.0 {
-                vec![Vec::new(); nx * ny]
+            head: if d > 0.0 {
+                vec![NONE; nx * ny]
             } else {
                 Vec::new()
             },
+            next: Vec::new(),
+            local: Vec::new(),
         }
     }
 
@@ -111,36 +124,42 @@ impl Grid {
         (i, j)
     }
 
-    fn insert(&mut self, p: [f64; 2], id: u32) {
-        let (i, j) = self.index(p);
-        self.cells[j * self.nx + i].push(id);
+    /// Adds the point `q` (global coordinates) at `local` = `q − corner`; ids are consecutive.
+    fn insert(&mut self, local: [f64; 2], q: [f64; 2], corner: [f64; 2]) {
+        let (i, j) = self.index(local);
+        let c = j * self.nx + i;
+        let id = self.local.len() as u32;
+        self.next.push(self.head[c]);
+        self.head[c] = id;
+        self.local.push([q[0] - corner[0], q[1] - corner[1]]);
     }
 
-    fn neighbours(n: usize, i: usize, periodic: bool) -> Vec<usize> {
-        let mut v: Vec<usize> = if periodic {
-            [n + i - 1, n + i, n + i + 1]
-                .iter()
-                .map(|k| k % n)
-                .collect()
+    /// The distinct cells `i − 1`, `i`, `i + 1` of `n`, wrapped when periodic, else clipped.
+    fn neighbours(n: usize, i: usize, periodic: bool) -> ([usize; 3], usize) {
+        if periodic {
+            if n >= 3 {
+                ([(i + n - 1) % n, i, (i + 1) % n], 3)
+            } else {
+                ([0, 1, 0], n)
+            }
         } else {
-            [i.wrapping_sub(1), i, i + 1]
-                .into_iter()
-                .filter(|&k| k < n)
-                .collect()
-        };
-        v.sort_unstable();
-        v.dedup();
-        v
+            let lo = i.saturating_sub(1);
+            let hi = (i + 1).min(n - 1);
+            ([lo, lo + 1, lo + 2], hi - lo + 1)
+        }
     }
 
-    fn too_close(&self, p: [f64; 2], placed: &[Placed], x0: f64, y0: f64) -> bool {
+    fn too_close(&self, p: [f64; 2]) -> bool {
         let (i, j) = self.index(p);
-        for jj in Self::neighbours(self.ny, j, self.periodic) {
-            for ii in Self::neighbours(self.nx, i, self.periodic) {
-                for &id in &self.cells[jj * self.nx + ii] {
-                    let q = placed[id as usize].xy;
-                    let mut dx = (q[0] - x0 - p[0]).abs();
-                    let mut dy = (q[1] - y0 - p[1]).abs();
+        let (rows, nr) = Self::neighbours(self.ny, j, self.periodic);
+        let (cols, nc) = Self::neighbours(self.nx, i, self.periodic);
+        for &jj in &rows[..nr] {
+            for &ii in &cols[..nc] {
+                let mut id = self.head[jj * self.nx + ii];
+                while id != NONE {
+                    let q = self.local[id as usize];
+                    let mut dx = (q[0] - p[0]).abs();
+                    let mut dy = (q[1] - p[1]).abs();
                     if self.periodic {
                         dx = dx.min(self.w - dx);
                         dy = dy.min(self.h - dy);
@@ -148,6 +167,7 @@ impl Grid {
                     if dx * dx + dy * dy < self.d2 {
                         return true;
                     }
+                    id = self.next[id as usize];
                 }
             }
         }

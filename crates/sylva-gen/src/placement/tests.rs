@@ -54,6 +54,60 @@ fn random_is_deterministic_and_uniform() {
     );
 }
 
+/// The placement rule without a grid: the same darts, each tested against every earlier point.
+fn brute_force(
+    extent: [[f64; 2]; 2],
+    count: usize,
+    d: f64,
+    periodic: bool,
+    seed: u64,
+) -> Vec<[f64; 2]> {
+    use rand::{Rng, SeedableRng};
+    let [[x0, x1], [y0, y1]] = extent;
+    let (w, h) = (x1 - x0, y1 - y0);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut out: Vec<[f64; 2]> = Vec::new();
+    while out.len() < count {
+        let p = [x0 + w * rng.random::<f64>(), y0 + h * rng.random::<f64>()];
+        let close = out.iter().any(|q| {
+            let mut dx = ((q[0] - x0) - (p[0] - x0)).abs();
+            let mut dy = ((q[1] - y0) - (p[1] - y0)).abs();
+            if periodic {
+                dx = dx.min(w - dx);
+                dy = dy.min(h - dy);
+            }
+            dx * dx + dy * dy < d * d
+        });
+        if !close {
+            out.push(p);
+        }
+    }
+    out
+}
+
+#[test]
+fn the_grid_accepts_exactly_the_darts_a_test_against_every_point_accepts() {
+    // Dense (packing fraction 0.5), moderate and sparse, with grids of 1 to 33 cells a side.
+    for (extent, count, d) in [
+        (EXTENT, 2200, 1.2),
+        (EXTENT, 300, 3.0),
+        ([[0.0, 7.0], [0.0, 40.0]], 12, 3.1),
+    ] {
+        for periodic in [false, true] {
+            let fast: Vec<[f64; 2]> = random(extent, count, d, periodic, 17)
+                .unwrap()
+                .iter()
+                .map(|p| p.xy)
+                .collect();
+            assert_eq!(
+                fast,
+                brute_force(extent, count, d, periodic, 17),
+                "{count} points {d} m apart, periodic {periodic}"
+            );
+        }
+    }
+}
+
 #[test]
 fn random_too_dense_is_an_error() {
     // More discs than hexagonal packing allows: refused at once.
