@@ -247,8 +247,10 @@ fn band_products(
 const PARALLEL_EXR_PIXELS: u64 = 1 << 16;
 
 /// Encodes one view's channels as an EXR file in memory: one f32 channel per entry, ZIP
-/// compressed in blocks of 16 lines. The blocks are stored in increasing line order, so the
-/// bytes do not depend on how many threads compressed them (large images use several).
+/// compressed line by line (OpenEXR's ZIPS; docs/BENCHMARKS.md: 2 to 3.5 times faster to
+/// encode than blocks of 16 lines, ZIP, for 6 % more bytes). The blocks are stored in
+/// increasing line order, so the bytes do not depend on how many threads compressed them
+/// (large images use several).
 pub fn encode_exr(
     width: u32,
     height: u32,
@@ -271,8 +273,9 @@ fn encode_exr_with(
         .map(|(n, v)| AnyChannel::new(n.as_str(), FlatSamples::F32(v.clone())))
         .collect();
     let encoding = Encoding {
+        compression: Compression::ZIP1,
+        blocks: Blocks::ScanLines,
         line_order: LineOrder::Increasing,
-        ..Encoding::SMALL_LOSSLESS
     };
     let layer = Layer::new(
         size,
