@@ -10,7 +10,7 @@
 //! band of the pass in registers; the physics lives in `shaders/include/optics.glsl`, a function
 //! for function mirror of `sylva_optics` that a test ties to the Rust side. The crate embeds the
 //! committed SPIR-V and needs no shader compiler to build. It deliberately knows nothing of
-//! files, YAML or the CPU renderer.
+//! output files, YAML or the CPU renderer; its one file is the pipeline cache.
 //!
 //! Compiled pipelines persist in an on-disk `VkPipelineCache` ([`CacheDir`]: `$SYLVA_CACHE_DIR`,
 //! else the platform cache folder), keyed by device, driver and SPIR-V; no problem of that file
