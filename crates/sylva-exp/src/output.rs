@@ -37,6 +37,9 @@ pub struct RunInfo {
     /// World coordinates of the rendered scene's local origin ([`sylva_scene::Scene::origin`]),
     /// written as `origin`; [`crate::render_scene`] sets it from the scene.
     pub origin: Option<[f64; 3]>,
+    /// When the process started, if the caller knows it: `run.json` then has `wall_seconds`
+    /// from it to writing `run.json`, to compare with `stages_seconds`.
+    pub process_started: Option<std::time::Instant>,
 }
 
 /// The quantity of a `summary.csv` row.
@@ -293,10 +296,12 @@ const PARALLEL_EXR_PIXELS: u64 = 1 << 16;
 pub const GEOREF_ATTRIBUTE: &str = "sylva.georef";
 
 /// Encodes one view's channels as an EXR file in memory: one f32 channel per entry, ZIP
-/// compressed in blocks of 16 lines, with at most one text attribute `(name, value)` in the
-/// header (the exr crate keeps further attributes in a hash map, whose order, and so the
-/// file's bytes, would vary from run to run). The blocks are stored in increasing line order,
-/// so the bytes do not depend on how many threads compressed them (large images use several).
+/// compressed line by line (OpenEXR's ZIPS; docs/BENCHMARKS.md: 2 to 3.5 times faster to
+/// encode than blocks of 16 lines, ZIP, for 6 % more bytes), with at most one text attribute
+/// `(name, value)` in the header (the exr crate keeps further attributes in a hash map, whose
+/// order, and so the file's bytes, would vary from run to run). The blocks are stored in
+/// increasing line order, so the bytes do not depend on how many threads compressed them
+/// (large images use several).
 pub fn encode_exr(
     width: u32,
     height: u32,
@@ -324,8 +329,9 @@ fn encode_exr_with(
         .map(|(n, v)| AnyChannel::new(n.as_str(), FlatSamples::F32(v.clone())))
         .collect();
     let encoding = Encoding {
+        compression: Compression::ZIP1,
+        blocks: Blocks::ScanLines,
         line_order: LineOrder::Increasing,
-        ..Encoding::SMALL_LOSSLESS
     };
     let mut layer_attributes = LayerAttributes::default();
     for (name, value) in attributes {
@@ -370,6 +376,10 @@ struct RunJson<'a> {
     nodata_pixels: u64,
     rays: u64,
     timings: Vec<TimingJson>,
+    /// The sum of the top-level stages ([`sylva_render::TOP_LEVEL_STAGES`]).
+    stages_seconds: f64,
+    /// Process start to writing `run.json`, when the caller knows the start.
+    wall_seconds: Option<f64>,
     quicklooks: Vec<QuicklookJson>,
     notes: &'a [String],
 }
@@ -1181,6 +1191,12 @@ pub fn write_outputs(
         sensors: sensors_json,
         nodata_pixels: nodata_total,
         rays: render.rays,
+        stages_seconds: timings
+            .iter()
+            .filter(|t| sylva_render::TOP_LEVEL_STAGES.contains(&t.stage.as_str()))
+            .map(|t| t.seconds)
+            .sum(),
+        wall_seconds: extra.process_started.map(|t| t.elapsed().as_secs_f64()),
         timings,
         quicklooks,
         notes: &extra.notes,

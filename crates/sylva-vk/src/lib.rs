@@ -10,7 +10,11 @@
 //! band of the pass in registers; the physics lives in `shaders/include/optics.glsl`, a function
 //! for function mirror of `sylva_optics` that a test ties to the Rust side. The crate embeds the
 //! committed SPIR-V and needs no shader compiler to build. It deliberately knows nothing of
-//! files, YAML or the CPU renderer.
+//! output files, YAML or the CPU renderer; its one file is the pipeline cache.
+//!
+//! Compiled pipelines persist in an on-disk `VkPipelineCache` ([`CacheDir`]: `$SYLVA_CACHE_DIR`,
+//! else the platform cache folder), keyed by device, driver and SPIR-V; no problem of that file
+//! can fail a render ([`PipelineCacheReport`] carries its notes).
 //!
 //! Environment: `SYLVA_VK_VALIDATION=1` enables the Khronos validation layer (Debian
 //! `vulkan-validationlayers`). `SYLVA_VK_FAULT=no_loader|no_device|oom|device_lost` is test-only
@@ -25,9 +29,11 @@ mod device;
 mod error;
 pub mod mirror;
 mod pipeline;
+mod pipeline_cache;
 mod render;
 mod shaders;
 
 pub use device::{list_devices, DeviceInfo, DeviceSelector, DeviceType};
 pub use error::{Error, Result};
-pub use render::{RenderStats, VulkanRenderer};
+pub use pipeline_cache::{CacheDir, PipelineCacheReport};
+pub use render::{RenderStats, VulkanOptions, VulkanRenderer};

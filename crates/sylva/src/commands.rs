@@ -10,8 +10,8 @@ use sylva_exp::{Experiment, RunInfo, RunOptions, RunReport, SceneReport};
 use sylva_render::Timing;
 use sylva_scene::{Scene, SceneStats};
 
-/// Runs the parsed command.
-pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
+/// Runs the parsed command; `started` is when the process started (for `run.json`'s wall time).
+pub fn dispatch(cli: Cli, started: Instant) -> anyhow::Result<()> {
     match cli.command {
         Command::Generate { experiment, output } => generate(&experiment, output),
         Command::Render {
@@ -19,8 +19,8 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
             scene,
             force,
             render,
-        } => run(&experiment, scene.as_deref(), force, &render),
-        Command::Run { experiment, render } => run(&experiment, None, false, &render),
+        } => run(&experiment, scene.as_deref(), force, &render, started),
+        Command::Run { experiment, render } => run(&experiment, None, false, &render, started),
         Command::Validate { experiment } => validate(&experiment),
         Command::Devices => devices(),
         Command::Sweep {
@@ -160,16 +160,26 @@ fn run(
     scene_file: Option<&Path>,
     force: bool,
     args: &RenderArgs,
+    started: Instant,
 ) -> anyhow::Result<()> {
     let t = Instant::now();
+    // Everything before this line: the process's start (loader, runtime) and parsing arguments.
+    let process_start = Timing {
+        stage: "process_start".into(),
+        seconds: t.duration_since(started).as_secs_f64(),
+    };
     let exp = load(path)?;
     let mut info = RunInfo {
-        timings: vec![Timing {
-            stage: "load".into(),
-            seconds: t.elapsed().as_secs_f64(),
-        }],
+        timings: vec![
+            process_start,
+            Timing {
+                stage: "load".into(),
+                seconds: t.elapsed().as_secs_f64(),
+            },
+        ],
         backend_requested: Some(args.backend.name().into()),
         spp_override: args.spp,
+        process_started: Some(started),
         ..RunInfo::default()
     };
     let scene: Scene = match scene_file {
@@ -204,8 +214,14 @@ fn run(
             s
         }
     };
-    let mut chosen = backend::choose(args.backend, args.device.as_deref(), args.threads)?;
+    let mut chosen = backend::choose(
+        args.backend,
+        args.device.as_deref(),
+        args.threads,
+        exp.bands.len(),
+    )?;
     info.notes.append(&mut chosen.notes);
+    info.timings.append(&mut chosen.timings);
     let progress = Reporter::new(args.progress, args.quiet);
     let opts = RunOptions {
         output: args.output.clone(),
@@ -326,7 +342,9 @@ fn bench(
     let mut renderers: Vec<BenchRenderer> = Vec::new();
     for name in backends {
         renderers.push(match name.as_str() {
-            "vulkan" => BenchRenderer::Vulkan(Box::new(backend::vulkan(device)?)),
+            "vulkan" => {
+                BenchRenderer::Vulkan(Box::new(backend::vulkan(device, if tir { 3 } else { 2 })?))
+            }
             "cpu" => BenchRenderer::Cpu(sylva_cpu::CpuRenderer::new(None)),
             other => anyhow::bail!("unknown bench backend `{other}` (use vulkan, cpu)"),
         });
@@ -428,7 +446,7 @@ fn sweep(
     };
     let (report, backend_name) = match devices {
         Some(devices) => {
-            let workers = backend::sweep_workers(&devices);
+            let workers = backend::sweep_workers(&devices, sweep.base.bands.len());
             if !args.quiet {
                 eprintln!(
                     "sweeping on {} devices: {}",
@@ -446,7 +464,12 @@ fn sweep(
             (r, "vulkan")
         }
         None => {
-            let mut chosen = backend::choose(args.backend, args.device.as_deref(), args.threads)?;
+            let mut chosen = backend::choose(
+                args.backend,
+                args.device.as_deref(),
+                args.threads,
+                sweep.base.bands.len(),
+            )?;
             info.notes.append(&mut chosen.notes);
             opts.info = info;
             let r = sylva_sweep::run_sweep(&sweep, chosen.renderer.as_mut(), &opts)
