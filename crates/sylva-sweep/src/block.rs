@@ -58,6 +58,8 @@ pub enum Source {
         /// Upper bound (> min).
         max: f64,
     },
+    /// The column of its name in the sweep's `design` table, one value per point.
+    Design(Vec<f64>),
 }
 
 /// One swept parameter.
@@ -265,7 +267,7 @@ pub(crate) fn parse(
             "sweep",
             format!(
                 "the sweep block must be a mapping with `parameters` (and optionally \
-                 `combine`, `samples`, `seed`, `images`), not {}",
+                 `design`, `combine`, `samples`, `seed`, `images`), not {}",
                 kind(sweep)
             ),
         );
@@ -275,8 +277,23 @@ pub(crate) fn parse(
         &mut ctx,
         "sweep",
         m,
-        &["parameters", "combine", "samples", "seed", "images"],
+        &[
+            "parameters",
+            "design",
+            "combine",
+            "samples",
+            "seed",
+            "images",
+        ],
     );
+    let design = m.get("design").and_then(|d| design_file(&mut ctx, d));
+    let from_design = m.contains_key("design");
+    if from_design && m.get("combine").is_some_and(|c| c.as_str() != Some("zip")) {
+        ctx.err(
+            "sweep.combine",
+            "a `design` table gives whole points (its rows are zipped); leave out `combine`",
+        );
+    }
 
     let combine = match m.get("combine") {
         None => Combine::Grid,
@@ -347,7 +364,7 @@ pub(crate) fn parse(
                     );
                     continue;
                 };
-                if let Some(p) = parameter(&mut ctx, name, v, doc) {
+                if let Some(p) = parameter(&mut ctx, name, v, doc, from_design) {
                     if let Some((q, _)) = params.iter().find(|(q, _)| q.path.text == p.0.path.text)
                     {
                         let msg = format!(
@@ -386,6 +403,27 @@ pub(crate) fn parse(
     if !ctx.diags.is_empty() {
         return Err(ctx.diags);
     }
+    let combine = if from_design {
+        let Some(design) = design else {
+            return Err(ctx.diags);
+        };
+        let names: Vec<&str> = params.iter().map(|(p, _)| p.name.as_str()).collect();
+        let text = std::fs::read_to_string(&design).map_err(|e| {
+            ctx.err(
+                "sweep.design.file",
+                format!("cannot read the design table {}: {e}", design.display()),
+            );
+            std::mem::take(&mut ctx.diags)
+        })?;
+        let columns = crate::design::parse(&text, &design, &names, MAX_POINTS)?;
+        for ((p, vals), col) in params.iter_mut().zip(columns) {
+            p.source = Source::Design(col.iter().map(num).collect());
+            *vals = Some(col);
+        }
+        Combine::Zip
+    } else {
+        combine
+    };
 
     // The random block: n draws of every random parameter.
     let n = samples.unwrap_or(0);
@@ -511,6 +549,38 @@ pub(crate) fn parse(
     })
 }
 
+/// `sweep.design`: `{file: FILE}`, the table's path (relative to the experiment file).
+fn design_file(ctx: &mut Ctx<'_>, d: &Value) -> Option<std::path::PathBuf> {
+    let Some(m) = d.as_mapping() else {
+        ctx.err(
+            "sweep.design",
+            format!("`design` is {{file: TABLE.csv}}, not {}", show(d)),
+        );
+        return None;
+    };
+    check_keys(ctx, "sweep.design", m, &["file"]);
+    match m.get("file") {
+        Some(Value::String(f)) if !f.is_empty() => {
+            let dir = ctx.file.parent().unwrap_or(Path::new(""));
+            Some(dir.join(f))
+        }
+        Some(other) => {
+            ctx.err(
+                "sweep.design.file",
+                format!("`file` is the path of a CSV table, not {}", show(other)),
+            );
+            None
+        }
+        None => {
+            ctx.err(
+                "sweep.design",
+                "`design` needs `file`: the CSV table's path",
+            );
+            None
+        }
+    }
+}
+
 /// The number in a YAML value (NaN if it is none).
 pub(crate) fn num(v: &Value) -> f64 {
     v.as_f64().unwrap_or(f64::NAN)
@@ -532,6 +602,7 @@ fn parameter(
     name: &str,
     v: &Value,
     doc: &Value,
+    from_design: bool,
 ) -> Option<(Parameter, Option<Vec<Value>>)> {
     let at = format!("sweep.parameters.{name}");
     let mut ok = true;
@@ -615,11 +686,39 @@ fn parameter(
         .into_iter()
         .filter(|k| m.contains_key(*k))
         .collect();
+    if from_design {
+        if !given.is_empty() {
+            ctx.err(
+                &at,
+                format!(
+                    "with a `design` table a parameter gives only `path`: its values are the \
+                     table's column `{name}`, not {}",
+                    given.join(" and ")
+                ),
+            );
+        }
+        let path = path?;
+        let changes_geometry = matches!(path.root(), "scene" | "seed");
+        // The values are filled in from the table by `parse`.
+        return ok.then(|| {
+            (
+                Parameter {
+                    name: name.to_string(),
+                    path,
+                    source: Source::Design(Vec::new()),
+                    changes_geometry,
+                },
+                Some(Vec::new()),
+            )
+        });
+    }
     if given.len() != 1 {
         ctx.err(
             &at,
             if given.is_empty() {
-                "a parameter needs one of `values`, `range` or `random`".to_string()
+                "a parameter needs one of `values`, `range` or `random` (or the sweep a `design` \
+                 table)"
+                    .to_string()
             } else {
                 format!(
                     "give one of `values`, `range` or `random`, not {}",

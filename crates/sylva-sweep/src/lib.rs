@@ -28,6 +28,7 @@
 #![warn(missing_docs)]
 
 pub mod block;
+mod design;
 mod error;
 pub mod keypath;
 pub mod merge;
