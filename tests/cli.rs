@@ -28,6 +28,7 @@ fn help_lists_every_subcommand_with_examples() {
         "render",
         "run",
         "validate",
+        "schema",
         "devices",
         "bench",
         "Examples:",
@@ -141,6 +142,43 @@ fn a_generated_scene_file_renders_the_same_as_the_generated_scene() {
     run.extend(["--output", b.to_str().expect("utf-8")]);
     ok(&sylva(&run));
     assert!(read(&a.join("nadir.exr")) == read(&b.join("nadir.exr")));
+}
+
+#[test]
+fn schema_prints_the_json_schema_and_flatten_writes_a_viewer_copy() {
+    let schema: serde_json::Value =
+        serde_json::from_str(&ok(&sylva(&["schema"]))).expect("`sylva schema` prints JSON");
+    assert_eq!(schema["title"], "Sylva experiment file");
+    assert!(schema["properties"]["scene"].is_object(), "{schema}");
+
+    let dir = tempfile::tempdir().expect("tempdir");
+    let glb = dir.path().join("scene.glb");
+    let text = ok(&sylva(&[
+        "generate",
+        "scenes/validation/periodic-tile.yaml",
+        "-o",
+        glb.to_str().expect("utf-8"),
+        "--flatten",
+    ]));
+    let flat = dir.path().join("scene.flat.glb");
+    assert!(text.contains("flattened copy for viewers"), "{text}");
+    let scene = sylva_scene::glb::read(&glb).expect("the scene file reads back");
+    let bytes = read(&flat);
+    assert_eq!(bytes, sylva_scene::glb::to_bytes_flattened(&scene).unwrap());
+    let nodes = scene.stats().instances;
+    assert!(text.contains(&format!("{nodes} nodes")), "{text}");
+    // Rendering the flattened copy is refused with a reason.
+    let out = sylva(&[
+        "render",
+        "scenes/validation/periodic-tile.yaml",
+        "--scene",
+        flat.to_str().expect("utf-8"),
+        "--backend",
+        "cpu",
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("a flattened export for viewers"), "{err}");
 }
 
 #[test]

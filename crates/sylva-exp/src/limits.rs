@@ -8,6 +8,7 @@
 //! gives the value, the limit and the `limits:` key that raises it.
 
 use crate::experiment::{Experiment, Geometry, Object, Placement, Validator};
+use schemars::JsonSchema;
 use serde::Deserialize;
 use sylva_render::{Sensor, SensorKind};
 use sylva_scene::Tile;
@@ -34,7 +35,7 @@ pub const DEFAULT_MAX_DEM_CELLS: u64 = sylva_gen::terrain::MAX_DEM_CELLS;
 const LIMIT_CEILING: f64 = 4.611_686_018_427_388e18;
 
 /// `limits:` as written: each key optional, a whole number ≥ 1 (`1e12` is fine).
-#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LimitsDef {
     /// Pixels × spp over every view of every sensor. Default [`DEFAULT_MAX_SAMPLES`].

@@ -6,8 +6,10 @@
 //! the closest known key suggested. These structs hold the file as written; [`crate::load`]
 //! checks them and resolves them into an [`crate::Experiment`].
 
+use schemars::{json_schema, JsonSchema, Schema, SchemaGenerator};
 use serde::de::{self, Deserializer, MapAccess, Visitor};
 use serde::Deserialize;
+use std::borrow::Cow;
 use std::fmt;
 use std::path::PathBuf;
 
@@ -72,11 +74,70 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for NamedMap<T> {
     }
 }
 
+impl<T: JsonSchema> JsonSchema for NamedMap<T> {
+    fn schema_name() -> Cow<'static, str> {
+        format!("NamedMap_{}", T::schema_name()).into()
+    }
+    /// A mapping (or nothing) whose every value is a `T`.
+    fn json_schema(g: &mut SchemaGenerator) -> Schema {
+        json_schema!({
+            "type": ["object", "null"],
+            "additionalProperties": g.subschema_for::<T>(),
+        })
+    }
+}
+
+/// The JSON Schema (draft 7) of the experiment file, derived from the types of this module (their
+/// doc comments become the descriptions an editor shows). `sylva schema` prints it; an editor
+/// with the YAML language server completes and checks keys with it (docs/EXPERIMENTS.md). It
+/// checks the form of the file (keys, types, enumerations); the value checks of [`crate::load`]
+/// (ranges, names, files) remain the reference. The `sweep` block is not described (any value).
+pub fn json_schema() -> serde_json::Value {
+    let generator = schemars::generate::SchemaSettings::draft07().into_generator();
+    let mut schema = generator.into_root_schema_for::<ExperimentFile>();
+    schema.insert("title".into(), "Sylva experiment file".into());
+    schema.to_value()
+}
+
+/// Makes `alias` (a `#[serde(alias)]` of `key`, which schemars does not describe) a property of
+/// the object `schema` like `key`; a required `key` becomes "exactly one of the two".
+fn accept_alias(schema: &mut Schema, alias: &str, key: &str) {
+    let obj = schema.ensure_object();
+    let props = obj
+        .get_mut("properties")
+        .and_then(serde_json::Value::as_object_mut);
+    let Some(props) = props else { return };
+    let mut property = props[key].clone();
+    if let Some(p) = property.as_object_mut() {
+        p.insert(
+            "description".into(),
+            format!("Another name for `{key}`.").into(),
+        );
+    }
+    props.insert(alias.into(), property);
+    let required = obj
+        .get_mut("required")
+        .and_then(serde_json::Value::as_array_mut);
+    if let Some(required) = required.filter(|r| r.iter().any(|k| k == key)) {
+        required.retain(|k| k != key);
+        let one = serde_json::json!({"oneOf": [{"required": [key]}, {"required": [alias]}]});
+        match obj
+            .get_mut("allOf")
+            .and_then(serde_json::Value::as_array_mut)
+        {
+            Some(all) => all.push(one),
+            None => {
+                obj.insert("allOf".into(), serde_json::json!([one]));
+            }
+        }
+    }
+}
+
 /// The whole experiment file.
 ///
 /// Required keys: `scene`, `materials`, `bands`, `illumination`, `sensors`. Optional: `name`,
 /// `seed`, `render`, `output`.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct ExperimentFile {
     /// Name of the experiment, written to `run.json`. Default: the file name without extension.
@@ -110,6 +171,7 @@ pub struct ExperimentFile {
     pub output: Option<PathBuf>,
     /// A parameter sweep (docs/SWEEPS.md): read by `sylva sweep`, which renders the experiment at
     /// every point; a plain `run` refuses a file with this block rather than ignore it.
+    #[schemars(with = "Option<serde_json::Value>")]
     pub sweep: Option<serde_yaml_ng::Value>,
     /// Resource budgets (docs/EXPERIMENTS.md, "limits"): raise a limit that a large scene
     /// reaches. Default: every limit at its default (`crate::limits`).
@@ -117,7 +179,7 @@ pub struct ExperimentFile {
 }
 
 /// `scene`: the tile, its boundary, the ground and the objects on it.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct SceneDef {
     /// `[[x0, x1], [y0, y1]]`: the tile's x range and y range (m), x0 < x1, y0 < y1. Sensors
@@ -145,7 +207,7 @@ fn default_true() -> bool {
 }
 
 /// `scene.ground`: a flat plane at z = 0 covering the tile, or terrain from a DEM.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct GroundDef {
     /// Material of the ground (a name from `materials`). Required.
@@ -162,7 +224,7 @@ pub struct GroundDef {
 /// Exactly one geometry key: `leaf_cloud`, `model` (OBJ/glTF file), `tree` (procedural tree),
 /// `corn` (calibrated maize plants) or `lsystem` (a grammar file). The geometry is built once
 /// (or `variants` times) and instanced at every placement.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct ObjectDef {
     /// Name of the object (unique; used in statistics, the scene file and error messages, and to
@@ -187,7 +249,7 @@ pub struct ObjectDef {
 ///
 /// The model's origin is placed at each placement (so it should be the foot of the trunk); its
 /// own units are metres. Every name of the file that `by` selects must be mapped.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct ModelDef {
     /// A Wavefront OBJ file (with its `.mtl` library when `by: material`).
@@ -206,7 +268,7 @@ pub struct ModelDef {
 }
 
 /// `model.by`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum ModelNames {
     /// OBJ `usemtl` names, glTF material names.
@@ -217,7 +279,7 @@ pub enum ModelNames {
 }
 
 /// How the `variants` of a generated plant are spread over the placements.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum AssignDef {
     /// Placement i gets variant i mod K (default).
@@ -232,7 +294,7 @@ pub enum AssignDef {
 /// The crown spans `crown_base` to `height` and is `crown_diameter` wide; its leaves are
 /// uniform in the crown volume with the given LAI (leaf area over the crown's largest
 /// horizontal cross-section).
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct TreeDef {
     /// Tree top above its base (m, > 0).
@@ -261,7 +323,7 @@ pub struct TreeDef {
 }
 
 /// `tree.crown`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum CrownFormDef {
     /// An ellipsoid of revolution.
@@ -274,7 +336,7 @@ pub enum CrownFormDef {
 }
 
 /// `tree.materials`.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct TreeMaterialsDef {
     /// Material of the leaves.
@@ -284,7 +346,7 @@ pub struct TreeMaterialsDef {
 }
 
 /// `materials` of `corn` and `lsystem`.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct PlantMaterialsDef {
     /// Material of the stem.
@@ -296,7 +358,7 @@ pub struct PlantMaterialsDef {
 /// `corn`: maize plants from the bundled `lsystems/corn.lsys`, calibrated so that the plant's
 /// top is at `height`, its area-weighted mean leaf inclination is `mean_inclination`, and its
 /// one-sided leaf area is `leaf_area` or gives `target_lai`.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct CornDef {
     /// Plant height (m, > 0).
@@ -346,6 +408,31 @@ trait NumberOrMap: Sized {
     fn from_map(m: Self::Map) -> Self;
 }
 
+/// The JSON Schema of a [`NumberOrMap`] key: a number or the map form.
+fn number_or_map_schema<T: NumberOrMap>(g: &mut SchemaGenerator) -> Schema
+where
+    T::Map: JsonSchema,
+{
+    json_schema!({
+        "description": T::EXPECTING,
+        "anyOf": [{"type": "number"}, g.subschema_for::<T::Map>()],
+    })
+}
+
+/// Implements `JsonSchema` for a [`NumberOrMap`] type.
+macro_rules! number_or_map_json_schema {
+    ($t:ty) => {
+        impl JsonSchema for $t {
+            fn schema_name() -> Cow<'static, str> {
+                stringify!($t).into()
+            }
+            fn json_schema(g: &mut SchemaGenerator) -> Schema {
+                number_or_map_schema::<$t>(g)
+            }
+        }
+    };
+}
+
 /// Deserializes a [`NumberOrMap`] key: integers count as numbers.
 fn number_or_map<'de, D: Deserializer<'de>, T: NumberOrMap>(d: D) -> Result<T, D::Error> {
     struct V<T>(std::marker::PhantomData<T>);
@@ -381,7 +468,7 @@ pub struct TargetLaiDef {
     pub plant_spacing: Option<f64>,
 }
 
-#[derive(Deserialize)]
+#[derive(Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 struct TargetLaiRepr {
     value: f64,
@@ -413,9 +500,10 @@ impl<'de> Deserialize<'de> for TargetLaiDef {
         number_or_map(d)
     }
 }
+number_or_map_json_schema!(TargetLaiDef);
 
 /// `lsystem`: a plant drawn by the turtle from a grammar file (syntax: `lsystems/README.md`).
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct LsystemDef {
     /// The grammar file.
@@ -442,7 +530,7 @@ pub struct LsystemDef {
 ///
 /// Give exactly one of `lai`, `count` or `file`. With `lai` or `count`, `shape` and `leaf` are
 /// required; with `file` they are not used (the file gives every leaf).
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct LeafCloudDef {
     /// The crown volume, centred at `offset`: `{box: {size: [x, y, z]}}`, `{sphere: {radius}}`,
@@ -468,7 +556,7 @@ pub struct LeafCloudDef {
 }
 
 /// `shape`: the crown volume (m), centred on its own origin; a mapping with exactly one key.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(try_from = "ShapeRepr")]
 pub enum ShapeDef {
     /// `{box: {size: [x, y, z]}}`: an axis-aligned box of these full edge lengths.
@@ -502,22 +590,22 @@ pub enum ShapeDef {
     },
 }
 
-#[derive(Deserialize)]
+#[derive(Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 struct BoxRepr {
     size: [f64; 3],
 }
-#[derive(Deserialize)]
+#[derive(Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 struct SphereRepr {
     radius: f64,
 }
-#[derive(Deserialize)]
+#[derive(Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 struct EllipsoidRepr {
     radii: [f64; 3],
 }
-#[derive(Deserialize)]
+#[derive(Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 struct RadiusHeightRepr {
     radius: f64,
@@ -525,7 +613,7 @@ struct RadiusHeightRepr {
 }
 
 /// The file form of [`ShapeDef`]: a mapping whose one key names the shape.
-#[derive(Deserialize)]
+#[derive(Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 struct ShapeRepr {
     #[serde(rename = "box")]
@@ -580,7 +668,7 @@ impl TryFrom<ShapeRepr> for ShapeDef {
 }
 
 /// `leaf`: `{shape: disc, radius: R}` or `{shape: square, size: S}`, plus `lad`.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct LeafDef {
     /// `disc` or `square`.
@@ -595,7 +683,7 @@ pub struct LeafDef {
 }
 
 /// `leaf.shape`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum LeafShapeKind {
     /// A disc of `radius` (a triangle fan of the same area).
@@ -638,7 +726,7 @@ const LAD_NAMES: &[&str] = &[
     "mean_inclination",
 ];
 
-#[derive(Deserialize)]
+#[derive(Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 struct MeanInclinationRepr {
     mean_inclination: f64,
@@ -673,10 +761,27 @@ impl<'de> Deserialize<'de> for LadDef {
     }
 }
 
+impl JsonSchema for LadDef {
+    fn schema_name() -> Cow<'static, str> {
+        "LadDef".into()
+    }
+    /// One of the names, or `{mean_inclination: DEG}`.
+    fn json_schema(g: &mut SchemaGenerator) -> Schema {
+        let names = &LAD_NAMES[..LAD_NAMES.len() - 1];
+        json_schema!({
+            "description": "a leaf angle distribution name or {mean_inclination: DEG}",
+            "anyOf": [
+                {"type": "string", "enum": names},
+                g.subschema_for::<MeanInclinationRepr>(),
+            ],
+        })
+    }
+}
+
 /// `placement`: where the object's origin goes; one of
 /// `{random: {count: N, min_distance: D}}`, `{at: [[x, y, z], ...]}`, `{file: trees.csv}`
 /// (with `format`, `corner`, `species` beside it) or `{rows: {...}}`.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(try_from = "PlacementRepr")]
 pub enum PlacementDef {
     /// `{random: {count: N, min_distance: D, random_rotation: bool}}`: N origins uniform in the
@@ -709,7 +814,7 @@ pub enum PlacementDef {
 }
 
 /// `placement.format`: the tree-list format of `file`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum ListFormat {
     /// A CSV with a header naming `x,y[,z][,rotation][,scale][,height][,crown_diameter]
@@ -723,7 +828,7 @@ pub enum ListFormat {
 }
 
 /// `rows`: plants on a lattice of parallel rows, clipped to a region, seeded jitter.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct RowsDef {
     /// Distance between rows (m, > 0).
@@ -748,7 +853,7 @@ pub struct RowsDef {
 }
 
 /// `rows.region`: a mapping with exactly one key.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(try_from = "RegionRepr")]
 pub enum RegionDef {
     /// `{extent: [[x0, x1], [y0, y1]]}`, half-open.
@@ -757,7 +862,7 @@ pub enum RegionDef {
     Polygon(Vec<[f64; 2]>),
 }
 
-#[derive(Deserialize)]
+#[derive(Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 struct RegionRepr {
     extent: Option<[[f64; 2]; 2]>,
@@ -779,7 +884,7 @@ impl TryFrom<RegionRepr> for RegionDef {
     }
 }
 
-#[derive(Deserialize)]
+#[derive(Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 struct RandomRepr {
     count: usize,
@@ -790,7 +895,7 @@ struct RandomRepr {
 }
 
 /// One name or a list of names.
-#[derive(Deserialize)]
+#[derive(Deserialize, JsonSchema)]
 #[serde(untagged)]
 enum Names {
     One(String),
@@ -798,7 +903,7 @@ enum Names {
 }
 
 /// The file form of [`PlacementDef`]: a mapping whose one key names the kind.
-#[derive(Deserialize)]
+#[derive(Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 struct PlacementRepr {
     random: Option<RandomRepr>,
@@ -864,7 +969,7 @@ impl TryFrom<PlacementRepr> for PlacementDef {
 /// ε = 1 − ρ − τ (Kirchhoff); an opaque material may give `emissivity: ε` instead of
 /// `reflectance`, and then ρ = 1 − ε, τ = 0. A material used with a thermal band needs
 /// `temperature`.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct MaterialDef {
     /// Optics by band name: `{BAND: {reflectance, transmittance}}` or `{BAND: {emissivity}}`.
@@ -875,7 +980,7 @@ pub struct MaterialDef {
 }
 
 /// One band of a material's `optics`.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct OpticsDef {
     /// Hemispherical reflectance ρ of either face, 0 ≤ ρ ≤ 1 (Lambertian, BRDF ρ/π).
@@ -895,7 +1000,7 @@ pub struct TemperatureDef {
     pub shaded: f64,
 }
 
-#[derive(Deserialize)]
+#[derive(Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 struct TemperaturePair {
     sunlit: f64,
@@ -924,10 +1029,11 @@ impl<'de> Deserialize<'de> for TemperatureDef {
         number_or_map(d)
     }
 }
+number_or_map_json_schema!(TemperatureDef);
 
 /// One entry of `bands`: a reflective band `{range_um, direct_fraction}` or a thermal band
 /// `{range_um, thermal: {sky_temperature}}`.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct BandDef {
     /// `[λ1, λ2]`, the band's wavelength range (µm, 0 < λ1 < λ2). Required for thermal bands
@@ -942,7 +1048,7 @@ pub struct BandDef {
 }
 
 /// `thermal`: the sky of a thermal band, and reporting options.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct ThermalDef {
     /// Brightness temperature of the isotropic sky (K, > 0).
@@ -957,7 +1063,7 @@ pub struct ThermalDef {
 }
 
 /// `illumination`.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct IlluminationDef {
     /// The sun's direction.
@@ -965,7 +1071,7 @@ pub struct IlluminationDef {
 }
 
 /// `illumination.sun`: `{zenith, azimuth}` in degrees.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct SunDef {
     /// Sun zenith angle, 0 ≤ θs < 90.
@@ -980,7 +1086,7 @@ pub struct SunDef {
 ///
 /// `resolution`, `footprint` and `z_ref` (orthographic kinds only) may be given at this level or
 /// inside the sensor's block (not both).
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct SensorDef {
     /// An orthographic image from one direction.
@@ -1015,7 +1121,7 @@ pub struct SensorDef {
 
 /// `perspective`: a pinhole frame camera, `{position, look | look_at, up?, fov, pixels}` or
 /// `{target, distance, zenith, azimuth?, up?, fov, pixels}`.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct PerspectiveDef {
     /// `[x, y, z]`: the centre of projection (m), above the ground.
@@ -1044,7 +1150,7 @@ pub struct PerspectiveDef {
 }
 
 /// Which way a fisheye looks.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum LookDirection {
     /// Toward the zenith (+z): hemispherical canopy photographs, gap fraction.
@@ -1055,8 +1161,9 @@ pub enum LookDirection {
 
 /// `fisheye`: `{position, direction: up | down, fov?, pixels, rings?}`, the equidistant
 /// projection.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
+#[schemars(transform = fisheye_aliases)]
 pub struct FisheyeDef {
     /// `[x, y, z]`: the centre of projection (m), above the ground.
     pub position: [f64; 3],
@@ -1075,14 +1182,20 @@ pub struct FisheyeDef {
     pub rings: Option<u32>,
 }
 
+fn fisheye_aliases(schema: &mut Schema) {
+    accept_alias(schema, "looking", "direction");
+    accept_alias(schema, "size", "pixels");
+}
+
 fn default_fisheye_fov() -> f64 {
     180.0
 }
 
 /// `brf`: `{cells?, directions | principal_plane | hemisphere}`: the image-mean BRF of the whole
 /// tile in every direction at once (periodic tiles only).
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
+#[schemars(transform = brf_aliases)]
 pub struct BrfDef {
     /// Start cells per tile side (≥ 1); each cell gets `spp` samples.
     /// Default 128.
@@ -1098,8 +1211,12 @@ pub struct BrfDef {
     pub hemisphere: Option<HemisphereDef>,
 }
 
+fn brf_aliases(schema: &mut Schema) {
+    accept_alias(schema, "views", "directions");
+}
+
 /// `brf.principal_plane`: `{zeniths: [start, stop, step]}`, signed view zeniths (degrees).
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct BrfPlaneDef {
     /// `[start, stop, step]`: start ≤ stop, step > 0, every |zenith| < 90.
@@ -1108,7 +1225,7 @@ pub struct BrfPlaneDef {
 
 /// `brf.hemisphere`: `{step}` or `{zenith_step, azimuth_step, max_zenith?}`: zeniths 0,
 /// zenith_step, ... up to max_zenith, each (but 0) at azimuths 0, azimuth_step, ... < 360.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct HemisphereDef {
     /// Both steps at once (degrees, > 0).
@@ -1132,7 +1249,7 @@ pub enum StderrTargetDef {
 }
 
 /// The mapping form of `stderr_target`.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct StderrTargetFull {
     /// Target standard error of BRF in reflective bands (> 0).
@@ -1162,9 +1279,10 @@ impl<'de> Deserialize<'de> for StderrTargetDef {
         number_or_map(d)
     }
 }
+number_or_map_json_schema!(StderrTargetDef);
 
 /// `orthographic`: `{zenith, azimuth, resolution, footprint?, z_ref?}`.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct OrthographicDef {
     /// View zenith, 0 ≤ θv < 90. Default 0 (nadir).
@@ -1185,7 +1303,7 @@ pub struct OrthographicDef {
 ///
 /// Positive zeniths lie on the sun's side (backscatter, the hotspot at +θs), negative ones on
 /// the other; each view is an orthographic image with its own files `SENSOR_vz+30.exr`.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct PrincipalPlaneDef {
     /// `[start, stop, step]`: start ≤ stop, step > 0, every |zenith| < 90; stop is included
@@ -1204,7 +1322,7 @@ pub struct PrincipalPlaneDef {
 ///
 /// Each view is an orthographic image with its own files `SENSOR_vz+30.exr`; thermal bands get
 /// directional-anisotropy rows like a principal-plane sweep.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct ZenithSweepDef {
     /// `[start, stop, step]`: 0 ≤ start ≤ stop < 90, step > 0; stop is included when it falls on
@@ -1222,7 +1340,7 @@ pub struct ZenithSweepDef {
 }
 
 /// `render`: path-depth settings (PHYSICS.md, "Estimator", step 3).
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct RenderDef {
     /// Russian roulette begins after this many path vertices (≥ 1). Default 3.

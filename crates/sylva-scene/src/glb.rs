@@ -38,6 +38,9 @@
 //!
 //! Ghost instances are not stored: [`Scene::traced_instances`] derives them from the tile.
 //!
+//! For viewers without the extension, [`to_bytes_flattened`] writes the same meshes with one
+//! plain node per instance instead (an export for viewing, which [`read`] refuses).
+//!
 //! Reading is done with `serde_json` and a small accessor reader of this module rather than the
 //! `gltf` crate, which does not know `EXT_mesh_gpu_instancing`. Every malformed input (truncated
 //! file, wrong magic, bad JSON, an accessor outside its buffer, a newer format version, missing
@@ -111,8 +114,48 @@ pub fn to_bytes(scene: &Scene) -> Result<Vec<u8>> {
             }
         }
     }
-    let (json, bin) = encode(scene)?;
+    let (json, bin) = encode(scene, Layout::Instanced)?;
     assemble(&json, &bin)
+}
+
+/// Encodes `scene` as a flattened `.glb` for viewers without `EXT_mesh_gpu_instancing`
+/// (trimesh, for one): the same meshes and materials, and one plain glTF node per instance with
+/// the instance's transform (translation, rotation, scale) referencing its shared mesh, so any
+/// glTF 2.0 reader sees every object in place with no extension and no copied triangles. The
+/// file carries no Sylva extras (only `asset.extras.sylva_flattened`), so [`read`] refuses it:
+/// it is an export for viewing, and the instanced file stays the scene file. Instances of a
+/// mesh without triangles are left out (there is nothing to show).
+///
+/// # Errors
+/// As [`to_bytes`].
+pub fn to_bytes_flattened(scene: &Scene) -> Result<Vec<u8>> {
+    scene.validate()?;
+    let (json, bin) = encode(scene, Layout::Flattened)?;
+    assemble(&json, &bin)
+}
+
+/// Writes [`to_bytes_flattened`] to `path`, atomically like [`write()`].
+///
+/// # Errors
+/// As [`to_bytes_flattened`]; [`Error::Io`] if the file cannot be written.
+pub fn write_flattened(scene: &Scene, path: &Path) -> Result<()> {
+    let bytes = to_bytes_flattened(scene)?;
+    write_atomic(path, &bytes).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// The key of `asset.extras` that marks a flattened export.
+const FLATTENED_EXTRAS: &str = "sylva_flattened";
+
+/// How instances are written.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Layout {
+    /// One node per mesh with `EXT_mesh_gpu_instancing` (the scene file).
+    Instanced,
+    /// One plain node per instance (a viewer export).
+    Flattened,
 }
 
 /// Reads a `.glb` written by [`write()`].
@@ -199,14 +242,15 @@ struct Node {
     extensions: Option<NodeExtensions>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     extras: Option<NodeExtras>,
-    // Present only to refuse them: Sylva nodes sit at the origin.
+    // Written only by the flattened export (one node per instance); the instanced file's nodes
+    // sit at the origin and a node transform in it is refused.
     #[serde(default, skip_serializing)]
     matrix: Option<serde_json::Value>,
-    #[serde(default, skip_serializing)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     translation: Option<serde_json::Value>,
-    #[serde(default, skip_serializing)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     rotation: Option<serde_json::Value>,
-    #[serde(default, skip_serializing)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     scale: Option<serde_json::Value>,
 }
 
@@ -547,7 +591,7 @@ fn bits(a: &Affine3A) -> [u32; 12] {
     a.to_cols_array().map(f32::to_bits)
 }
 
-fn encode(scene: &Scene) -> Result<(Vec<u8>, Vec<u8>)> {
+fn encode(scene: &Scene, layout: Layout) -> Result<(Vec<u8>, Vec<u8>)> {
     let mut bin = BinBuilder::default();
     let mut gltf_meshes = Vec::new();
     let mut mesh_json = Vec::with_capacity(scene.meshes.len());
@@ -598,6 +642,9 @@ fn encode(scene: &Scene) -> Result<(Vec<u8>, Vec<u8>)> {
         mesh_json.push(json);
     }
 
+    if layout == Layout::Flattened {
+        return encode_flattened(scene, bin, gltf_meshes, &mesh_json);
+    }
     let inst_mesh: Vec<u32> = scene.instances.iter().map(|i| i.mesh).collect();
     let (node_mesh, node_of, contiguous) = group_by_first_use(&inst_mesh);
     let mut members: Vec<Vec<usize>> = vec![Vec::new(); node_mesh.len()];
@@ -709,19 +756,88 @@ fn encode(scene: &Scene) -> Result<(Vec<u8>, Vec<u8>)> {
         }],
         nodes,
         meshes: gltf_meshes,
-        materials: scene
-            .materials
-            .iter()
-            .map(|m| GltfMaterial {
-                name: m.name.clone(),
-                pbr_metallic_roughness: Pbr {
-                    base_color_factor: base_color(m),
-                    metallic_factor: 0.0,
-                    roughness_factor: 1.0,
-                },
-                double_sided: m.is_thin(),
-            })
-            .collect(),
+        materials: gltf_materials(scene),
+        buffers: if bin.data.is_empty() {
+            Vec::new()
+        } else {
+            vec![Buffer {
+                byte_length: bin.data.len() as u64,
+                uri: None,
+            }]
+        },
+        accessors: bin.accessors,
+        buffer_views: bin.views,
+    };
+    let json = serde_json::to_vec(&root)
+        .map_err(|e| Error::Invalid(format!("cannot encode the glTF JSON: {e}")))?;
+    Ok((json, bin.data))
+}
+
+/// The glTF materials of the scene's materials (see the module documentation).
+fn gltf_materials(scene: &Scene) -> Vec<GltfMaterial> {
+    scene
+        .materials
+        .iter()
+        .map(|m| GltfMaterial {
+            name: m.name.clone(),
+            pbr_metallic_roughness: Pbr {
+                base_color_factor: base_color(m),
+                metallic_factor: 0.0,
+                roughness_factor: 1.0,
+            },
+            double_sided: m.is_thin(),
+        })
+        .collect()
+}
+
+/// The rest of [`encode`] for [`Layout::Flattened`]: one node per instance of a mesh with
+/// triangles, in the scene's order, named `MESH/K` (its K-th instance).
+fn encode_flattened(
+    scene: &Scene,
+    bin: BinBuilder,
+    meshes: Vec<GltfMesh>,
+    mesh_json: &[MeshJson],
+) -> Result<(Vec<u8>, Vec<u8>)> {
+    let json_vec =
+        |v: &[f32]| serde_json::Value::from(v.iter().map(|&x| json_f32(x)).collect::<Vec<_>>());
+    let mut nodes = Vec::new();
+    let mut count = vec![0usize; scene.meshes.len()];
+    for (ii, inst) in scene.instances.iter().enumerate() {
+        let Some(gm) = mesh_json[inst.mesh as usize].mesh else {
+            continue;
+        };
+        let a = inst.transform;
+        let (q, sc) = decompose(&a.matrix3)
+            .map_err(|e| Error::Invalid(format!("instance {ii}: transform {a}: {e}")))?;
+        let k = &mut count[inst.mesh as usize];
+        nodes.push(Node {
+            name: Some(format!("{}/{k}", scene.meshes[inst.mesh as usize].name)),
+            mesh: Some(gm),
+            translation: Some(json_vec(&Vec3::from(a.translation).to_array())),
+            rotation: Some(json_vec(&q.to_array())),
+            scale: Some(json_vec(&sc.to_array())),
+            ..Node::default()
+        });
+        *k += 1;
+    }
+    let root = Root {
+        asset: Asset {
+            version: "2.0".into(),
+            min_version: None,
+            generator: Some(format!("Sylva {} (flattened)", env!("CARGO_PKG_VERSION"))),
+            extras: Some(serde_json::json!({
+                FLATTENED_EXTRAS: {"version": FORMAT_VERSION, "instances": nodes.len()}
+            })),
+        },
+        extensions_used: Vec::new(),
+        extensions_required: Vec::new(),
+        scene: Some(0),
+        scenes: vec![GltfScene {
+            nodes: (0..nodes.len() as u32).collect(),
+        }],
+        nodes,
+        meshes,
+        materials: gltf_materials(scene),
         buffers: if bin.data.is_empty() {
             Vec::new()
         } else {
@@ -1091,10 +1207,15 @@ fn decode(bytes: &[u8]) -> Res<Scene> {
     {
         return Err(format!("requires the unsupported glTF extension {ext}"));
     }
-    let sylva = root
-        .asset
-        .extras
-        .as_ref()
+    let extras = root.asset.extras.as_ref();
+    if extras.and_then(|e| e.get(FLATTENED_EXTRAS)).is_some() {
+        return Err(
+            "a flattened export for viewers (`sylva generate --flatten`), which Sylva \
+                    does not read back; render the scene file written without --flatten"
+                .into(),
+        );
+    }
+    let sylva = extras
         .and_then(|e| e.get("sylva"))
         .ok_or("missing Sylva extras (asset.extras.sylva): the file was not written by Sylva")?;
     match sylva.get("version").and_then(serde_json::Value::as_u64) {

@@ -2,6 +2,7 @@
 
 /// What happens at the tile's side faces (PHYSICS.md, "Boundary condition").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum Boundary {
     /// The tile repeats without end in x and y.

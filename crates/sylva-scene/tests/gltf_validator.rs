@@ -1,4 +1,4 @@
-//! The Khronos glTF-Validator accepts Sylva's `.glb` with 0 errors.
+//! The Khronos glTF-Validator accepts Sylva's `.glb` (and its flattened export) with 0 errors.
 //!
 //! Runs `node scripts/validate-glb.mjs FILE` on a sample scene when Node and the validator
 //! package (`npm install --prefix tools/gltf-validator gltf-validator`) are present; otherwise
@@ -43,6 +43,8 @@ fn khronos_validator_reports_no_errors() {
     sylva_scene::glb::write(&common::sample_scene(), &file).unwrap();
     let edge = dir.path().join("edge.glb");
     sylva_scene::glb::write(&common::edge_case_scene(), &edge).unwrap();
+    let flat = dir.path().join("flat.glb");
+    sylva_scene::glb::write_flattened(&common::sample_scene(), &flat).unwrap();
     if let Ok(keep) = std::env::var("SYLVA_KEEP_SAMPLE_GLB") {
         // For opening the sample in a viewer by hand.
         std::fs::copy(&file, keep).unwrap();
@@ -51,6 +53,7 @@ fn khronos_validator_reports_no_errors() {
         .arg(repo_root().join("scripts/validate-glb.mjs"))
         .arg(&file)
         .arg(&edge)
+        .arg(&flat)
         .output()
         .expect("node runs");
     let text = format!(
@@ -60,7 +63,7 @@ fn khronos_validator_reports_no_errors() {
     );
     eprintln!("{text}");
     assert!(out.status.success(), "the validator found errors:\n{text}");
-    assert_eq!(text.matches(": 0 errors").count(), 2, "{text}");
+    assert_eq!(text.matches(": 0 errors").count(), 3, "{text}");
 
     // The check can fail: a file with a wrong POSITION minimum is an error to the validator.
     let bytes = std::fs::read(&file).unwrap();

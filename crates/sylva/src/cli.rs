@@ -11,6 +11,7 @@ Examples:
   sylva generate scenes/oasis.yaml -o oasis.glb     build the scene once, print its statistics
   sylva render scenes/oasis.yaml --scene oasis.glb  render a generated scene
   sylva validate scenes/oasis.yaml                  check an experiment without running it
+  sylva schema > sylva.schema.json                  the experiment file's JSON Schema, for editors
   sylva devices                                     list Vulkan devices and what each lacks
   sylva sweep scenes/sweeps/forest-lut.yaml         a look-up table of simulations
   sylva sweep-merge lut                             join a sharded sweep's tables
@@ -40,6 +41,11 @@ pub enum Command {
         /// Scene file to write (default: OUTPUT/scene.glb of the experiment).
         #[arg(short, long)]
         output: Option<PathBuf>,
+        /// Write a flattened copy for viewers without EXT_mesh_gpu_instancing (trimesh, ...):
+        /// one plain glTF node per instance, beside the scene file as NAME.flat.glb (view only;
+        /// Sylva renders the instanced file).
+        #[arg(long)]
+        flatten: bool,
     },
     /// Render the experiment's sensors (generating the scene unless --scene is given).
     #[command(
@@ -71,6 +77,11 @@ pub enum Command {
     },
     /// List Vulkan devices and which ray-tracing extensions or features each lacks.
     Devices,
+    /// Print the JSON Schema of the experiment file, for editor completion and checking.
+    #[command(
+        after_help = "Example (docs/EXPERIMENTS.md, \"Editor support\"):\n  sylva schema > sylva.schema.json\n  then first line of an experiment: # yaml-language-server: $schema=./sylva.schema.json"
+    )]
+    Schema,
     /// Write a procedural tree (trunk + leaf-cloud crown) as OBJ + MTL, for use as a `model:`.
     #[command(
         after_help = "Example (the oasis tree belts, the defaults):\n  sylva tree -o poplar.obj --height 8.4 --lai 5.7 --mean-inclination 26.76"

@@ -13,7 +13,11 @@ use sylva_scene::{Scene, SceneStats};
 /// Runs the parsed command.
 pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Command::Generate { experiment, output } => generate(&experiment, output),
+        Command::Generate {
+            experiment,
+            output,
+            flatten,
+        } => generate(&experiment, output, flatten),
         Command::Render {
             experiment,
             scene,
@@ -22,6 +26,11 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Run { experiment, render } => run(&experiment, None, &render),
         Command::Validate { experiment } => validate(&experiment),
         Command::Devices => devices(),
+        Command::Schema => {
+            let schema = serde_json::to_string_pretty(&sylva_exp::schema::json_schema())?;
+            println!("{schema}");
+            Ok(())
+        }
         Command::Sweep {
             experiment,
             shard,
@@ -114,7 +123,7 @@ fn print_stats(stats: &SceneStats) {
     }
 }
 
-fn generate(path: &Path, output: Option<PathBuf>) -> anyhow::Result<()> {
+fn generate(path: &Path, output: Option<PathBuf>, flatten: bool) -> anyhow::Result<()> {
     let exp = load(path)?;
     let t = Instant::now();
     let (scene, report) = exp
@@ -130,13 +139,42 @@ fn generate(path: &Path, output: Option<PathBuf>) -> anyhow::Result<()> {
     }
     sylva_scene::glb::write(&scene, &file)
         .with_context(|| format!("writing {}", file.display()))?;
-    print_stats(&scene.stats());
+    let stats = scene.stats();
+    print_stats(&stats);
     println!(
         "generated in {generated:.2} s, written to {}",
         file.display()
     );
+    if flatten {
+        let flat = file.with_extension("flat.glb");
+        sylva_scene::glb::write_flattened(&scene, &flat)
+            .with_context(|| format!("writing {}", flat.display()))?;
+        let bytes = std::fs::metadata(&flat).map_or(0, |m| m.len());
+        println!(
+            "flattened copy for viewers without instancing: {} ({:.1} MB, {} nodes, {} triangles drawn)",
+            flat.display(),
+            bytes as f64 / 1e6,
+            stats.instances,
+            stats.instanced_triangles
+        );
+        if stats.instances > FLAT_WARN_NODES || stats.instanced_triangles > FLAT_WARN_TRIANGLES {
+            eprintln!(
+                "warning: the flattened copy has {} nodes and {} triangles to draw; viewers build \
+                 one object per node and may be slow or run out of memory (viewers that read \
+                 EXT_mesh_gpu_instancing, such as three.js and Blender, open {} directly)",
+                stats.instances,
+                stats.instanced_triangles,
+                file.display()
+            );
+        }
+    }
     Ok(())
 }
+
+/// Above this many nodes a flattened export gets a warning (viewers create one object each).
+const FLAT_WARN_NODES: usize = 100_000;
+/// Above this many drawn triangles a flattened export gets a warning.
+const FLAT_WARN_TRIANGLES: u64 = 100_000_000;
 
 fn run(path: &Path, scene_file: Option<&Path>, args: &RenderArgs) -> anyhow::Result<()> {
     let t = Instant::now();
