@@ -83,7 +83,7 @@ fn synthetic(n: usize) -> Vec<(String, Vec<f32>)> {
 fn run_all(w: u32, h: u32, channels: &[(String, Vec<f32>)], runs: usize) {
     let find = |n: &str| &channels.iter().find(|(c, _)| c == n).expect(n).1;
     let (t, exr) = time(runs, || {
-        sylva_exp::output::encode_exr(w, h, channels).expect("exr")
+        sylva_exp::output::encode_exr(w, h, channels, &[]).expect("exr")
     });
     println!("EXR, 8 channels: {t:.4} s, {} bytes", exr.len());
     let (t, png) = time(runs, || {
