@@ -185,7 +185,7 @@ pub fn encode_geotiff(
     {
         let mut enc = TiffEncoder::new(&mut buf)
             .map_err(tiff_err)?
-            .with_compression(Compression::Deflate(DeflateLevel::Balanced));
+            .with_compression(Compression::Deflate(DeflateLevel::Fast));
         let mut image = enc
             .new_image::<Gray32Float>(grid.width, grid.height)
             .map_err(tiff_err)?;
