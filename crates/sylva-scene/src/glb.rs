@@ -819,20 +819,29 @@ fn encode(
         nodes,
         meshes: gltf_meshes,
         materials: gltf_materials(scene),
-        buffers: if bin.data.is_empty() {
-            Vec::new()
-        } else {
-            vec![Buffer {
-                byte_length: bin.data.len() as u64,
-                uri: None,
-            }]
-        },
+        buffers: gltf_buffers(&bin.data),
         accessors: bin.accessors,
         buffer_views: bin.views,
     };
-    let json = serde_json::to_vec(&root)
-        .map_err(|e| Error::Invalid(format!("cannot encode the glTF JSON: {e}")))?;
-    Ok((json, bin.data))
+    Ok((root_json(&root)?, bin.data))
+}
+
+/// The one buffer of the GLB's BIN chunk, or none when it is empty.
+fn gltf_buffers(data: &[u8]) -> Vec<Buffer> {
+    if data.is_empty() {
+        Vec::new()
+    } else {
+        vec![Buffer {
+            byte_length: data.len() as u64,
+            uri: None,
+        }]
+    }
+}
+
+/// The glTF JSON of `root`.
+fn root_json(root: &Root) -> Result<Vec<u8>> {
+    serde_json::to_vec(root)
+        .map_err(|e| Error::Invalid(format!("cannot encode the glTF JSON: {e}")))
 }
 
 /// The glTF materials of the scene's materials (see the module documentation).
@@ -900,20 +909,11 @@ fn encode_flattened(
         nodes,
         meshes,
         materials: gltf_materials(scene),
-        buffers: if bin.data.is_empty() {
-            Vec::new()
-        } else {
-            vec![Buffer {
-                byte_length: bin.data.len() as u64,
-                uri: None,
-            }]
-        },
+        buffers: gltf_buffers(&bin.data),
         accessors: bin.accessors,
         buffer_views: bin.views,
     };
-    let json = serde_json::to_vec(&root)
-        .map_err(|e| Error::Invalid(format!("cannot encode the glTF JSON: {e}")))?;
-    Ok((json, bin.data))
+    Ok((root_json(&root)?, bin.data))
 }
 
 /// The GLB container: header, JSON chunk (padded with spaces), BIN chunk (padded with zeros,
