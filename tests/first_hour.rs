@@ -8,16 +8,6 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use util::*;
 
-fn ok(out: &Output) -> String {
-    assert!(
-        out.status.success(),
-        "sylva failed: {}\n{}",
-        String::from_utf8_lossy(&out.stderr),
-        String::from_utf8_lossy(&out.stdout)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
 fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }

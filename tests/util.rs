@@ -24,6 +24,18 @@ pub fn sylva(args: &[&str]) -> Output {
         .expect("the sylva binary runs")
 }
 
+/// The standard output of a `sylva` run that must succeed; fails the test with both streams
+/// otherwise.
+pub fn ok(out: &Output) -> String {
+    assert!(
+        out.status.success(),
+        "sylva failed: {}\n{}",
+        String::from_utf8_lossy(&out.stderr),
+        String::from_utf8_lossy(&out.stdout)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
 /// The backends a test runs on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Backend {
