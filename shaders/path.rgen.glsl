@@ -372,8 +372,14 @@ void main() {
         uint r = sample_pixel(cam, view, stream, col, row, pixel, launch.sample0 + k, prism,
                               periodic, L);
         if (r == SAMPLE_NODATA) {
-            counted += 1u;
-            continue;
+            if (g_pass.surround_black == 0u) {
+                counted += 1u;
+                continue;
+            }
+            // A black surround: the primary ray met no surface and counts radiance 0.
+            for (uint b = 0u; b < MAX_BANDS; ++b) {
+                L[b] = 0.0;
+            }
         }
         if (r == SAMPLE_GAP) {
             counted += 1u;

@@ -274,3 +274,84 @@ fn rami_het01_principal_plane_is_within_3_percent_of_the_reference() {
         );
     }
 }
+
+#[test]
+fn a_black_surround_darkens_exactly_the_pixels_that_see_past_an_open_tile() {
+    // A 10 m open tile with a Lambertian ground (ρ 0.3) imaged at nadir over a 20 m footprint
+    // of 1 m pixels: the 100 pixels over the tile are exactly ρ (f32 rounding only, as in the
+    // Lambertian-plane test) and the 300 around it see nothing: no-data by default, BRF 0 with
+    // `surround: black`, so the image mean is ρ · 100 / 400.
+    let yaml = |surround: &str| {
+        format!(
+            "seed: 3
+scene:
+  extent: [[0, 10], [0, 10]]
+  boundary: open
+  {surround}
+  ground: {{material: white30}}
+materials:
+  white30: {{optics: {{red: {{reflectance: 0.3}}}}}}
+bands:
+  red: {{range_um: [0.6, 0.7], direct_fraction: 0.7}}
+illumination:
+  sun: {{zenith: 30, azimuth: 45}}
+sensors:
+  nadir:
+    orthographic: {{zenith: 0, azimuth: 0, resolution: 1, footprint: [[-5, 15], [-5, 15]]}}
+    spp: 4
+"
+        )
+    };
+    let nodata = inline("surround-nodata", &yaml(""));
+    let black = inline("surround-black", &yaml("surround: black"));
+    for (b, mut r) in renderers(BOTH) {
+        let inside = |i: usize| {
+            let (col, row) = ((i % 20) as f64 + 0.5 - 5.0, (i / 20) as f64 + 0.5 - 5.0);
+            (0.0..10.0).contains(&col) && (0.0..10.0).contains(&row)
+        };
+        let pi = std::f32::consts::PI;
+        let n = render(&nodata, r.as_mut());
+        let k = render(&black, r.as_mut());
+        assert_eq!(
+            n.views[0].nodata, 300,
+            "{b:?}: no-data pixels around the tile"
+        );
+        assert_eq!(
+            k.views[0].nodata, 0,
+            "{b:?}: a black surround leaves no no-data pixel"
+        );
+        for (i, (&m_n, &m_k)) in n.views[0].bands[0]
+            .mean
+            .iter()
+            .zip(&k.views[0].bands[0].mean)
+            .enumerate()
+        {
+            if inside(i) {
+                assert!(
+                    (pi * m_n - 0.3).abs() < 2e-5,
+                    "{b:?} pixel {i}: {}",
+                    pi * m_n
+                );
+                assert_eq!(m_n.to_bits(), m_k.to_bits(), "{b:?} pixel {i}: same paths");
+            } else {
+                assert!(m_n.is_nan(), "{b:?} pixel {i}: {m_n} (no-data expected)");
+                assert_eq!(m_k, 0.0, "{b:?} pixel {i}: black surround");
+            }
+        }
+        let (m, _) = brf(&k, 0, 0);
+        assert!(
+            (m - 0.075).abs() < 1e-5,
+            "{b:?}: image BRF {m}, expected 0.075"
+        );
+    }
+    let err = sylva_exp::from_str(
+        &yaml("surround: black").replace("boundary: open", "boundary: periodic"),
+        std::path::Path::new("periodic.yaml"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("periodic.yaml:5") && err.contains("scene.surround") && err.contains("open"),
+        "{err}"
+    );
+}

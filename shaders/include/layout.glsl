@@ -21,7 +21,7 @@ struct GpuPass {
     uint min_depth;                  // 112
     uint max_depth;                  // 116
     uint n_materials;                // 120
-    uint _pad;                       // 124
+    uint surround_black;             // 124
 };
 
 // Mirrors sylva_optics::gpu::GpuLaunch (48 bytes, the push constants). Launch depth z is view

@@ -174,6 +174,7 @@ pub fn forest_spec(p: &ForestParams, scene: &Scene) -> RenderSpec {
         min_depth: sylva_optics::estimator::DEFAULT_MIN_DEPTH,
         max_depth: sylva_optics::estimator::DEFAULT_MAX_DEPTH,
         seed: p.seed,
+        surround: sylva_render::Surround::NoData,
     }
 }
 

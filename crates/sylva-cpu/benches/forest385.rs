@@ -117,6 +117,7 @@ fn spec() -> RenderSpec {
         min_depth: sylva_optics::estimator::DEFAULT_MIN_DEPTH,
         max_depth: sylva_optics::estimator::DEFAULT_MAX_DEPTH,
         seed: 1,
+        surround: sylva_render::Surround::NoData,
     }
 }
 

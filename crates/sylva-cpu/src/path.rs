@@ -94,6 +94,8 @@ pub(crate) fn render_pixel(
             // Brf views are rendered by `crate::brf`; never reached through here.
             PassCamera::Brf => None,
         };
+        // A black surround turns a primary ray that meets no surface into radiance 0.
+        let s = s.or_else(|| pass.surround_black.then_some([0.0f32; MAX_BANDS]));
         match s {
             Some(l) => {
                 for (b, &lb) in l.iter().enumerate().take(n) {

@@ -496,6 +496,7 @@ mod tests {
             min_depth: 3,
             max_depth: 64,
             seed: 5,
+            surround: sylva_render::Surround::NoData,
         }
     }
 

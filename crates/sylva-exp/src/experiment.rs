@@ -57,6 +57,8 @@ pub struct Experiment {
     pub crs: Option<Crs>,
     /// The tile and its boundary.
     pub tile: Tile,
+    /// What a primary ray that meets no surface sees (`scene.surround`).
+    pub surround: sylva_render::Surround,
     /// Materials that the scene uses, in file order; indices below refer to this list, which is
     /// also the scene's material list.
     pub materials: Vec<Material>,
@@ -533,6 +535,19 @@ impl Validator<'_> {
             boundary: src.scene.boundary,
         };
         let tile_ok = ok_x && ok_y;
+        let surround = match src.scene.surround {
+            crate::schema::SurroundDef::Nodata => sylva_render::Surround::NoData,
+            crate::schema::SurroundDef::Black => {
+                if tile.boundary != Boundary::Open {
+                    self.err(
+                        "scene.surround",
+                        "a surround lies outside an open tile: it needs `boundary: open` (a \
+                         periodic tile has no outside)",
+                    );
+                }
+                sylva_render::Surround::Black
+            }
+        };
 
         // Bands.
         let (bands, band_centre) = self.bands(&src);
@@ -725,6 +740,7 @@ impl Validator<'_> {
             hash,
             crs,
             tile,
+            surround,
             materials,
             ground,
             objects,
@@ -1486,6 +1502,7 @@ impl Experiment {
             min_depth: self.min_depth,
             max_depth: self.max_depth,
             seed: self.seed,
+            surround: self.surround,
         }
     }
 

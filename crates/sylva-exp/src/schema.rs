@@ -190,6 +190,11 @@ pub struct SceneDef {
     /// condition"); `open`: nothing repeats and rays leaving the tile sideways escape.
     #[serde(default)]
     pub boundary: Boundary,
+    /// What lies outside an open tile, as a sensor's primary ray sees it: `nodata` (default; a
+    /// pixel whose ray meets no surface is NaN) or `black` (it counts radiance 0, RAMI's "missed
+    /// rays are dark"). Only with `boundary: open`.
+    #[serde(default)]
+    pub surround: SurroundDef,
     /// The ground. Without it, sensors that see through the objects see the sky and those pixels
     /// are no-data.
     pub ground: Option<GroundDef>,
@@ -201,6 +206,17 @@ pub struct SceneDef {
     /// `false` skips unclaimed rows. Default true.
     #[serde(default = "default_true")]
     pub species_required: bool,
+}
+
+/// `scene.surround`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum SurroundDef {
+    /// Nothing: missed primary rays give no-data pixels.
+    #[default]
+    Nodata,
+    /// A black surround: missed primary rays count radiance 0.
+    Black,
 }
 
 fn default_true() -> bool {

@@ -36,8 +36,9 @@ pub struct GpuPass {
     pub max_depth: u32,
     /// Materials in the material buffer.
     pub n_materials: u32,
-    /// Padding to a multiple of 16 bytes.
-    pub _pad: u32,
+    /// 1: a primary ray that meets no surface counts radiance 0 (a black surround), 0: its
+    /// pixel is no-data.
+    pub surround_black: u32,
 }
 
 /// Per-launch constants (push constants): the views' grid and the block of rows and samples.
@@ -162,7 +163,7 @@ mod tests {
         assert_eq!(offset_of!(GpuPass, min_depth), 112);
         assert_eq!(offset_of!(GpuPass, max_depth), 116);
         assert_eq!(offset_of!(GpuPass, n_materials), 120);
-        assert_eq!(offset_of!(GpuPass, _pad), 124);
+        assert_eq!(offset_of!(GpuPass, surround_black), 124);
     }
 
     #[test]

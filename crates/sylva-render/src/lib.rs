@@ -18,7 +18,7 @@ mod spec;
 pub use error::{Error, Result};
 pub use image::{BandImage, Render, Timing, ViewImage, TOP_LEVEL_STAGES};
 pub use pass::{Pass, PassCamera, PassMaterial, PassView};
-pub use spec::{Band, BandKind, RenderSpec, Sensor, SensorKind, StderrTarget, Sun, View};
+pub use spec::{Band, BandKind, RenderSpec, Sensor, SensorKind, StderrTarget, Sun, Surround, View};
 
 /// Receives progress of a long render; implementations must be cheap and thread-safe.
 pub trait Progress: Sync {

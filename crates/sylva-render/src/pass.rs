@@ -88,6 +88,9 @@ pub struct Pass {
     pub prism: Prism,
     /// Periodic boundary.
     pub periodic: bool,
+    /// A primary ray that meets no surface counts radiance 0 instead of making its pixel
+    /// no-data ([`crate::Surround::Black`]).
+    pub surround_black: bool,
     /// 32-bit key of the experiment seed.
     pub seed_key: u32,
     /// Russian roulette starts after this depth.
@@ -358,6 +361,7 @@ impl Pass {
             materials,
             prism,
             periodic: scene.tile.boundary == Boundary::Periodic,
+            surround_black: spec.surround == crate::Surround::Black,
             seed_key: rng::seed_key(spec.seed),
             min_depth: spec.min_depth,
             max_depth: spec.max_depth,

@@ -130,6 +130,17 @@ pub struct Sensor {
     pub stderr_target: Option<StderrTarget>,
 }
 
+/// What lies outside an open tile, as a primary ray sees it (docs/EXPERIMENTS.md, `surround`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Surround {
+    /// Nothing: a pixel whose primary ray meets no surface is no-data (NaN).
+    #[default]
+    NoData,
+    /// A black surround (RAMI's "missed rays are dark"): a primary ray that meets no surface
+    /// counts radiance 0 in every band, so the pixel stays valid.
+    Black,
+}
+
 /// Everything a renderer needs besides the scene.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderSpec {
@@ -145,4 +156,6 @@ pub struct RenderSpec {
     pub max_depth: u32,
     /// The experiment seed.
     pub seed: u64,
+    /// What a primary ray that meets no surface sees.
+    pub surround: Surround,
 }

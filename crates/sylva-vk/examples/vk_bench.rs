@@ -148,6 +148,7 @@ fn main() {
             min_depth: 3,
             max_depth: 64,
             seed: 1,
+            surround: sylva_render::Surround::NoData,
         };
         // Twice: the first render includes the driver's pipeline warm-up. Both rounds build the
         // structures (the renderer would otherwise reuse them for the same geometry).

@@ -368,7 +368,7 @@ impl VulkanRenderer {
             min_depth: pass.min_depth,
             max_depth: pass.max_depth,
             n_materials: materials.len() as u32,
-            _pad: 0,
+            surround_black: pass.surround_black as u32,
         };
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
         let pass_buf = self

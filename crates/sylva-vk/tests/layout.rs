@@ -92,7 +92,7 @@ fn layout_glsl_matches_sylva_optics_gpu() {
             ("min_depth", offset_of!(GpuPass, min_depth)),
             ("max_depth", offset_of!(GpuPass, max_depth)),
             ("n_materials", offset_of!(GpuPass, n_materials)),
-            ("_pad", offset_of!(GpuPass, _pad)),
+            ("surround_black", offset_of!(GpuPass, surround_black)),
         ],
     );
     check(

@@ -104,6 +104,7 @@ pub fn spec(
         min_depth: sylva_optics::estimator::DEFAULT_MIN_DEPTH,
         max_depth: sylva_optics::estimator::DEFAULT_MAX_DEPTH,
         seed,
+        surround: sylva_render::Surround::NoData,
     }
 }
 

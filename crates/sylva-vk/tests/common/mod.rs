@@ -132,5 +132,6 @@ pub fn spec(bands: Vec<Band>, sun: (f64, f64), sensor: Sensor, seed: u64) -> Ren
         min_depth: 3,
         max_depth: 64,
         seed,
+        surround: sylva_render::Surround::NoData,
     }
 }
