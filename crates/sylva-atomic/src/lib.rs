@@ -1,4 +1,5 @@
-//! Sylva's one rule for writing an output file: atomically, with the mode the umask gives.
+//! Sylva's one rule for writing an output file: atomically, with the mode the umask gives; and
+//! for an output folder: one complete run, locked for one writer ([`RunFolder`]).
 //!
 //! Every output goes to a temporary file `.sylva-XXXXXX.tmp` in the destination's folder, is
 //! flushed and fsynced, then renamed over the destination (rename is atomic within a file
@@ -12,6 +13,9 @@
 //! output folder can read what a run wrote.
 #![warn(missing_docs)]
 
+mod folder;
+
+pub use folder::{FolderError, RunFolder, RUN_MARKER};
 use std::io::Write;
 use std::path::Path;
 
