@@ -427,7 +427,7 @@ mod tests {
             "{2}"
         );
         // Beside it only the lock file.
-        assert_eq!(listing(&dest.parent().unwrap()), [".out.sylva-lock", "out"]);
+        assert_eq!(listing(dest.parent().unwrap()), [".out.sylva-lock", "out"]);
     }
 
     #[test]
