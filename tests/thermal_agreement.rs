@@ -75,13 +75,13 @@ fn vulkan_matches_cpu_per_pixel_in_a_thermal_band() {
     let scene = exp.build_scene().expect("builds");
     exp.seed = 11;
     let v = vk
-        .render(&scene, &exp.render_spec(None), &sylva_render::NoProgress)
+        .resolve_and_render(&scene, &exp.render_spec(None), &sylva_render::NoProgress)
         .expect("vulkan render");
     exp.seed = 12;
     let mut cpu = sylva_cpu::CpuRenderer::new(None);
     use sylva_render::Renderer;
     let c = cpu
-        .render(&scene, &exp.render_spec(None), &sylva_render::NoProgress)
+        .resolve_and_render(&scene, &exp.render_spec(None), &sylva_render::NoProgress)
         .expect("cpu render");
     let (vv, cv) = (&v.views[0], &c.views[0]);
     assert_eq!((vv.width, vv.height), (20, 20));

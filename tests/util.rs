@@ -124,7 +124,7 @@ pub fn render(exp: &Experiment, renderer: &mut dyn Renderer) -> Render {
         .build_scene()
         .unwrap_or_else(|e| panic!("{}: {e}", exp.name));
     renderer
-        .render(&scene, &exp.render_spec(None), &NoProgress)
+        .resolve_and_render(&scene, &exp.render_spec(None), &NoProgress)
         .unwrap_or_else(|e| panic!("{}: {e}", exp.name))
 }
 

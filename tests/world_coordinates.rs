@@ -137,7 +137,7 @@ fn render_and_write(exp: &Experiment, dir: &Path) -> (Render, String, String) {
     };
     sylva_exp::render_scene(exp, &scene, &mut cpu, &opts).unwrap();
     let render = cpu
-        .render(&scene, &exp.render_spec(None), &NoProgress)
+        .resolve_and_render(&scene, &exp.render_spec(None), &NoProgress)
         .unwrap();
     let read = |f: &str| std::fs::read_to_string(out.join(f)).unwrap();
     (render, read("summary.csv"), read("run.json"))

@@ -95,7 +95,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         let mut vk = VulkanRenderer::new(DeviceSelector::Auto)?;
         // The images as before views shared launches, for the record.
         vk.set_max_views_per_launch(1);
-        let apart = vk.render(&scene, &spec, &NoProgress)?;
+        let apart = vk.resolve_and_render(&scene, &spec, &NoProgress)?;
         println!(
             "orthographic, one launch per view: trace {:.2} s, {} launches",
             trace_seconds(&apart),
@@ -108,7 +108,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         Box::new(CpuRenderer::new(threads))
     };
     println!("device: {}", renderer.device());
-    let ortho = renderer.render(&scene, &spec, &NoProgress)?;
+    let ortho = renderer.resolve_and_render(&scene, &spec, &NoProgress)?;
     let ortho_s = trace_seconds(&ortho);
     let ob = brfs(&ortho);
     println!(
@@ -119,13 +119,18 @@ fn main() -> Result<(), Box<dyn Error>> {
     );
 
     let pilot_spp = 8;
-    let pilot = renderer.render(&scene, &brf_spec(&spec, &pp, cells, pilot_spp), &NoProgress)?;
+    let pilot = renderer.resolve_and_render(
+        &scene,
+        &brf_spec(&spec, &pp, cells, pilot_spp),
+        &NoProgress,
+    )?;
     let pilot_s = trace_seconds(&pilot);
     let mut spp = (pilot_spp as f64 * worst_ratio2(&brfs(&pilot), &ob) * 1.1).ceil() as u32;
     spp = spp.max(1);
     println!("brf pilot: {cells}² cells, {pilot_spp} spp, trace {pilot_s:.2} s → {spp} spp");
     let (brf, bb) = loop {
-        let r = renderer.render(&scene, &brf_spec(&spec, &pp, cells, spp), &NoProgress)?;
+        let r =
+            renderer.resolve_and_render(&scene, &brf_spec(&spec, &pp, cells, spp), &NoProgress)?;
         let bb = brfs(&r);
         let w = worst_ratio2(&bb, &ob);
         if w <= 1.0 {

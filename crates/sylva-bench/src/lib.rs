@@ -54,7 +54,9 @@ pub fn measure(
     progress: &dyn sylva_render::Progress,
 ) -> sylva_render::Result<Measurement> {
     let t0 = std::time::Instant::now();
-    let render = renderer.render(scene, spec, progress)?;
+    // Resolving the spec is part of the measured render, as it was inside the renderers.
+    let pass = sylva_render::Pass::new(scene, spec)?;
+    let render = renderer.render(scene, &pass, progress)?;
     let total_s = t0.elapsed().as_secs_f64();
     let stats = scene.stats();
     let view = &render.views[0];

@@ -153,7 +153,9 @@ fn main() {
         r.device(),
         load.trim()
     );
-    let out = r.render(&scene, &spec(), &NoProgress).expect("render");
+    let out = r
+        .resolve_and_render(&scene, &spec(), &NoProgress)
+        .expect("render");
     let secs = |stage: &str| {
         out.timings
             .iter()

@@ -10,8 +10,7 @@ use std::time::Instant;
 use sylva_render::brf_moments::{direction_bands, moments};
 use sylva_render::rounds::next_round;
 use sylva_render::{
-    BandImage, Pass, PassCamera, PassView, Progress, Render, RenderSpec, Renderer, Timing,
-    ViewImage,
+    BandImage, Pass, PassCamera, PassView, Progress, Render, Renderer, Timing, ViewImage,
 };
 use sylva_scene::Scene;
 
@@ -105,10 +104,9 @@ impl Renderer for CpuRenderer {
     fn render(
         &mut self,
         scene: &Scene,
-        spec: &RenderSpec,
+        pass: &Pass,
         progress: &dyn Progress,
     ) -> sylva_render::Result<Render> {
-        let pass = Pass::new(scene, spec)?;
         self.pool()?;
         let key = scene.geometry_hash();
         let mut bvh_s = 0.0;
@@ -137,7 +135,7 @@ impl Renderer for CpuRenderer {
         let mut i = 0;
         while i < pass.views.len() {
             let pv = &pass.views[i];
-            let sensor = &spec.sensors[pv.sensor];
+            let sensor = &pass.spec.sensors[pv.sensor];
             if pv.camera == PassCamera::Brf {
                 // The directions of one brf sensor are consecutive and share their samples.
                 let j = i + pass.views[i..]
@@ -145,7 +143,7 @@ impl Renderer for CpuRenderer {
                     .take_while(|v| v.sensor == pv.sensor && v.camera == PassCamera::Brf)
                     .count();
                 let group = &pass.views[i..j];
-                let (images, r) = render_brf(pool, &world, &pass, group, &sensor.name, progress);
+                let (images, r) = render_brf(pool, &world, pass, group, &sensor.name, progress);
                 rays += r;
                 for (v, (bands, spp)) in group.iter().zip(images) {
                     views.push(ViewImage {
@@ -168,7 +166,7 @@ impl Renderer for CpuRenderer {
             } else {
                 format!("{}_{}", sensor.name, view.label)
             };
-            let img = render_view(pool, &world, &pass, pv, &name, progress);
+            let img = render_view(pool, &world, pass, pv, &name, progress);
             rays += img.rays;
             views.push(ViewImage {
                 sensor: sensor.name.clone(),
@@ -406,6 +404,7 @@ fn render_brf(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use sylva_render::RenderSpec;
 
     #[test]
     fn device_names_the_cpu_and_the_threads() {
@@ -517,38 +516,43 @@ mod tests {
         let mut r = CpuRenderer::new(Some(2));
         assert_eq!(r.accel_builds(), 0);
         let a = r
-            .render(&small_scene(0.2, 1.0), &spec, &progress)
+            .resolve_and_render(&small_scene(0.2, 1.0), &spec, &progress)
             .expect("render");
         assert_eq!(r.accel_builds(), 1);
         assert!(bvh_seconds(&a) > 0.0);
         let b = r
-            .render(&small_scene(0.2, 1.0), &spec, &progress)
+            .resolve_and_render(&small_scene(0.2, 1.0), &spec, &progress)
             .expect("render");
         assert_eq!(r.accel_builds(), 1);
         assert_eq!(bvh_seconds(&b), 0.0);
         assert_eq!(a.views, b.views);
         // Other optics: same geometry, reused, and the images of a fresh renderer.
         let bright = small_scene(0.6, 1.0);
-        let c = r.render(&bright, &spec, &progress).expect("render");
+        let c = r
+            .resolve_and_render(&bright, &spec, &progress)
+            .expect("render");
         assert_eq!(r.accel_builds(), 1);
         assert_eq!(bvh_seconds(&c), 0.0);
         assert_ne!(c.views, a.views);
         let fresh = CpuRenderer::new(Some(1))
-            .render(&bright, &spec, &progress)
+            .resolve_and_render(&bright, &spec, &progress)
             .expect("render");
         assert_eq!(c.views, fresh.views);
         // Another sun: reused too.
         let mut other = spec.clone();
         other.sun.zenith_deg = 50.0;
-        r.render(&bright, &other, &progress).expect("render");
+        r.resolve_and_render(&bright, &other, &progress)
+            .expect("render");
         assert_eq!(r.accel_builds(), 1);
         // Moved geometry: rebuilt, and again equal to a fresh render.
         let moved = small_scene(0.6, 1.5);
-        let d = r.render(&moved, &spec, &progress).expect("render");
+        let d = r
+            .resolve_and_render(&moved, &spec, &progress)
+            .expect("render");
         assert_eq!(r.accel_builds(), 2);
         assert!(bvh_seconds(&d) > 0.0);
         let fresh = CpuRenderer::new(Some(1))
-            .render(&moved, &spec, &progress)
+            .resolve_and_render(&moved, &spec, &progress)
             .expect("render");
         assert_eq!(d.views, fresh.views);
     }

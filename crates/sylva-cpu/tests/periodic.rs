@@ -189,7 +189,7 @@ fn zero_spp_is_an_error() {
     );
     use sylva_render::Renderer;
     let err = sylva_cpu::CpuRenderer::new(Some(1))
-        .render(&s, &sp, &sylva_render::NoProgress)
+        .resolve_and_render(&s, &sp, &sylva_render::NoProgress)
         .unwrap_err();
     assert!(err.to_string().contains("spp"), "{err}");
 }
@@ -228,7 +228,7 @@ fn progress_counts_every_sample() {
     let log = Log::default();
     use sylva_render::Renderer;
     sylva_cpu::CpuRenderer::new(Some(2))
-        .render(&s, &sp, &log)
+        .resolve_and_render(&s, &sp, &log)
         .expect("render");
     let stages = log.0.into_inner().expect("lock");
     assert_eq!(

@@ -787,7 +787,7 @@ fn bad_camera_inputs_are_errors() {
             None,
             1,
         );
-        let e = sylva_cpu::CpuRenderer::new(Some(1)).render(&s, &sp, &NoProgress);
+        let e = sylva_cpu::CpuRenderer::new(Some(1)).resolve_and_render(&s, &sp, &NoProgress);
         match e {
             Ok(_) => panic!("{kind:?} must be rejected"),
             Err(e) => eprintln!("{e}"),
@@ -852,8 +852,10 @@ fn the_pass_makes_world_sensor_coordinates_local() {
     // Rendered, the two scenes give the same pixels bit for bit.
     let mut r = sylva_cpu::CpuRenderer::new(Some(2));
     assert!(same_bits(
-        &r.render(&utm, &world_spec, &NoProgress).unwrap(),
-        &r.render(&local, &local_spec, &NoProgress).unwrap()
+        &r.resolve_and_render(&utm, &world_spec, &NoProgress)
+            .unwrap(),
+        &r.resolve_and_render(&local, &local_spec, &NoProgress)
+            .unwrap()
     ));
     // A camera 10⁷ m above the origin cannot be held in f32: refused, naming the sensor.
     let far = sensor_spec(

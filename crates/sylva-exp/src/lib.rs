@@ -19,13 +19,16 @@ pub mod experiment;
 pub mod georef;
 pub mod geotiff;
 pub mod limits;
+pub mod metadata;
 pub mod output;
 mod provenance;
 pub mod quicklook;
+pub mod results;
 pub mod run;
 pub mod schema;
 pub mod span;
 pub mod suggest;
+pub mod summary;
 
 pub use atomic::write_atomic;
 pub use error::{Diagnostic, Diagnostics, Error, Result};
@@ -34,7 +37,10 @@ pub use experiment::{
     Placement, SceneReport, TreeList, Variants,
 };
 pub use limits::{Limits, LimitsDef};
-pub use output::{
-    anisotropy_rows, band_mean_value, write_outputs, OutputReport, Quantity, RunInfo, SummaryRow,
+pub use metadata::{RunInfo, RunMetadata};
+pub use output::{write_outputs, OutputReport};
+pub use results::{BandResult, Channel, RunResult, SensorResult, SensorTable, ViewResult};
+pub use run::{execute, render_scene, run, ExecuteOptions, RunOptions, RunReport};
+pub use summary::{
+    anisotropy_rows, band_mean_value, summary_rows, Quantity, SummaryRow, SUMMARY_COLUMNS,
 };
-pub use run::{render_scene, run, RunOptions, RunReport};

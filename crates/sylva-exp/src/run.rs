@@ -1,16 +1,30 @@
-//! The experiment runner the CLI calls: generate → render with the renderer it is given →
-//! outputs. It never chooses a backend: the caller passes one in.
+//! The run API: [`execute`] renders an experiment's scene with the renderer it is given and
+//! returns the [`RunResult`] in memory (no files); [`render_scene`] and [`run`] (generate
+//! first) also write it ([`crate::write_outputs`]). The CLI, `sylva sweep` and the Python
+//! package all go through it. It never chooses a backend: the caller passes one in.
 
 use crate::error::Result;
 use crate::experiment::Experiment;
 use crate::georef::SceneFrame;
-use crate::output::{write_outputs, OutputReport, RunInfo};
+use crate::metadata::RunInfo;
+use crate::output::{write_outputs, OutputReport};
+use crate::results::RunResult;
 use std::path::PathBuf;
 use std::time::Instant;
 use sylva_render::{Progress, Renderer, Timing};
 use sylva_scene::{Scene, SceneStats};
 
-/// Options of a run.
+/// Options of [`execute`].
+pub struct ExecuteOptions<'a> {
+    /// Samples per pixel for every sensor instead of each sensor's `spp`.
+    pub spp: Option<u32>,
+    /// Receives render progress.
+    pub progress: &'a dyn Progress,
+    /// Timings, notes and options the caller adds to the metadata.
+    pub info: RunInfo,
+}
+
+/// Options of [`render_scene`] and [`run`]: [`ExecuteOptions`] and the output folder.
 pub struct RunOptions<'a> {
     /// Output folder; `None` means the experiment's `output`.
     pub output: Option<PathBuf>,
@@ -40,41 +54,62 @@ fn seconds_since(t: Instant, stage: &str) -> Timing {
     }
 }
 
-/// Renders `scene` for `exp` with `renderer` and writes the outputs.
+/// Renders `scene` (built for `exp`) with `renderer` and returns the result in memory: the
+/// spec is resolved against the scene once ([`Experiment::check_render`]) and that pass is
+/// what the renderer is handed. The metadata's timings are `opts.info`'s, then
+/// `check_render`, `render` and `scene_hash`, then the renderer's own.
 ///
 /// # Errors
-/// [`crate::Error::Invalid`] when the spec does not fit the scene in a way the file's sensors
-/// show (see [`Experiment::check_render`]); [`crate::Error::Render`] when the renderer fails or
-/// refuses the spec; output errors as [`write_outputs`].
+/// [`crate::Error::Invalid`] for an `--spp` override over the budget or a spec that does not
+/// fit the scene in a way the file's sensors show (a camera below the ground, at its line);
+/// [`crate::Error::Render`] when the renderer fails or refuses the spec;
+/// [`crate::Error::Output`] when the render does not match the experiment.
+pub fn execute(
+    exp: &Experiment,
+    scene: &Scene,
+    renderer: &mut dyn Renderer,
+    opts: &ExecuteOptions<'_>,
+) -> Result<RunResult> {
+    let t = Instant::now();
+    exp.check_spp_override(opts.spp)?;
+    let pass = exp.check_render(scene, opts.spp)?;
+    let mut info = opts.info.clone();
+    info.timings.push(seconds_since(t, "check_render"));
+    let t = Instant::now();
+    let render = renderer.render(scene, &pass, opts.progress)?;
+    info.timings.push(seconds_since(t, "render"));
+    if info.spp_override.is_none() {
+        info.spp_override = opts.spp;
+    }
+    info.origin = Some(scene.origin);
+    let t = Instant::now();
+    let scene_hash = scene.content_hash();
+    info.timings.push(seconds_since(t, "scene_hash"));
+    RunResult::new(exp, &scene_hash, &SceneFrame::of(scene), &render, &info)
+}
+
+/// Renders `scene` for `exp` with `renderer` ([`execute`]) and writes the outputs into
+/// `opts.output` (or the experiment's `output`).
+///
+/// # Errors
+/// As [`execute`] and [`write_outputs`].
 pub fn render_scene(
     exp: &Experiment,
     scene: &Scene,
     renderer: &mut dyn Renderer,
     opts: &RunOptions<'_>,
 ) -> Result<RunReport> {
-    let t = Instant::now();
-    exp.check_spp_override(opts.spp)?;
-    // Spec problems that only the scene shows (a camera below a DEM ground) at their line.
-    exp.check_render(scene, opts.spp)?;
-    let spec = exp.render_spec(opts.spp);
-    let mut info = opts.info.clone();
-    info.timings.push(seconds_since(t, "check_render"));
-    let t = Instant::now();
-    let render = renderer.render(scene, &spec, opts.progress)?;
-    info.timings.push(seconds_since(t, "render"));
-    if info.spp_override.is_none() {
-        info.spp_override = opts.spp;
-    }
-    info.origin = Some(scene.origin);
+    let exec = ExecuteOptions {
+        spp: opts.spp,
+        progress: opts.progress,
+        info: opts.info.clone(),
+    };
+    let result = execute(exp, scene, renderer, &exec)?;
     let out_dir = opts.output.clone().unwrap_or_else(|| exp.output.clone());
-    let t = Instant::now();
-    let scene_hash = scene.content_hash();
-    info.timings.push(seconds_since(t, "scene_hash"));
-    let frame = SceneFrame::of(scene);
-    let outputs = write_outputs(exp, &scene_hash, &frame, &render, &out_dir, &info)?;
+    let outputs = write_outputs(&result, &out_dir)?;
     Ok(RunReport {
         scene_stats: scene.stats(),
-        scene_hash,
+        scene_hash: result.metadata.scene_hash,
         outputs,
     })
 }

@@ -6,8 +6,7 @@ use std::path::Path;
 use sylva_exp::{Error, Experiment, RunInfo, RunOptions};
 use sylva_optics::thermal::{band_radiance, PlanckTable};
 use sylva_render::{
-    BandImage, BandKind, NoProgress, Pass, Progress, Render, RenderSpec, Renderer, Timing,
-    ViewImage,
+    BandImage, BandKind, NoProgress, Pass, Progress, Render, Renderer, Timing, ViewImage,
 };
 use sylva_scene::Scene;
 
@@ -56,11 +55,11 @@ impl Renderer for Synthetic {
     }
     fn render(
         &mut self,
-        scene: &Scene,
-        spec: &RenderSpec,
+        _scene: &Scene,
+        pass: &Pass,
         _progress: &dyn Progress,
     ) -> sylva_render::Result<Render> {
-        let pass = Pass::new(scene, spec)?;
+        let spec = &pass.spec;
         let mut views = Vec::new();
         for (v, pv) in pass.views.iter().enumerate() {
             let n = (pv.grid.width * pv.grid.height) as usize;
@@ -376,12 +375,10 @@ fn a_render_that_does_not_match_the_experiment_is_refused() {
     let exp = experiment(dir.path());
     let scene = exp.build_scene().expect("scene");
     let mut render = Synthetic
-        .render(&scene, &exp.render_spec(None), &NoProgress)
+        .resolve_and_render(&scene, &exp.render_spec(None), &NoProgress)
         .expect("render");
     render.views.pop();
-    let out = dir.path().join("out");
     let frame = sylva_exp::georef::SceneFrame::of(&scene);
-    let r = sylva_exp::write_outputs(&exp, "hash", &frame, &render, &out, &RunInfo::default());
+    let r = sylva_exp::RunResult::new(&exp, "hash", &frame, &render, &RunInfo::default());
     assert!(matches!(r, Err(Error::Output { .. })), "{r:?}");
-    assert!(!out.exists(), "nothing is written for a mismatched render");
 }

@@ -7,8 +7,8 @@ use std::path::Path;
 use sylva_exp::{Experiment, RunInfo, RunOptions};
 use sylva_optics::thermal::band_radiance;
 use sylva_render::{
-    rounds, BandImage, BandKind, NoProgress, Pass, PassCamera, Progress, Render, RenderSpec,
-    Renderer, ViewImage,
+    rounds, BandImage, BandKind, NoProgress, Pass, PassCamera, Progress, Render, Renderer,
+    ViewImage,
 };
 use sylva_scene::Scene;
 
@@ -63,11 +63,11 @@ impl Renderer for Synthetic {
     }
     fn render(
         &mut self,
-        scene: &Scene,
-        spec: &RenderSpec,
+        _scene: &Scene,
+        pass: &Pass,
         _progress: &dyn Progress,
     ) -> sylva_render::Result<Render> {
-        let pass = Pass::new(scene, spec)?;
+        let spec = &pass.spec;
         let mut views = Vec::new();
         for pv in &pass.views {
             // A brf direction is one value (its grid holds the start cells).
@@ -413,7 +413,7 @@ fn run_json_records_spp_targets_and_achieved_errors() {
     let spec = exp.render_spec(None);
     let pass = Pass::new(&scene, &spec).expect("pass");
     let render = Synthetic
-        .render(&scene, &spec, &NoProgress)
+        .resolve_and_render(&scene, &spec, &NoProgress)
         .expect("render");
 
     let cam = &sensors[0]["views"][0];
@@ -475,10 +475,10 @@ fn a_fisheye_view_without_a_gap_image_is_an_output_error() {
         fn render(
             &mut self,
             scene: &Scene,
-            spec: &RenderSpec,
+            pass: &Pass,
             p: &dyn Progress,
         ) -> sylva_render::Result<Render> {
-            let mut r = Synthetic.render(scene, spec, p)?;
+            let mut r = Synthetic.render(scene, pass, p)?;
             for v in &mut r.views {
                 v.gap = None;
             }

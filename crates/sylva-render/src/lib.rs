@@ -15,7 +15,7 @@ mod pass;
 pub mod rounds;
 mod spec;
 
-pub use error::{Error, Result};
+pub use error::{Error, Result, SensorField};
 pub use image::{BandImage, Render, Timing, ViewImage, TOP_LEVEL_STAGES};
 pub use pass::{Pass, PassCamera, PassMaterial, PassView};
 pub use spec::{Band, BandKind, RenderSpec, Sensor, SensorKind, StderrTarget, Sun, View};
@@ -39,20 +39,35 @@ impl Progress for NoProgress {
     fn finish(&self) {}
 }
 
-/// A backend that renders a scene for a spec.
+/// A backend that renders a scene for a resolved spec.
 pub trait Renderer {
     /// Short backend name: `cpu` or `vulkan`.
     fn backend(&self) -> &'static str;
     /// Human-readable device (CPU model and thread count, or GPU name and driver).
     fn device(&self) -> String;
-    /// Renders every view of every sensor of `spec`.
+    /// Renders every view of every sensor of `pass`, which the caller resolved for `scene`
+    /// ([`Pass::new`]`(scene, &spec)`, built once and shared with whatever checks it first).
+    ///
+    /// # Errors
+    /// A backend failure.
+    fn render(
+        &mut self,
+        scene: &sylva_scene::Scene,
+        pass: &Pass,
+        progress: &dyn Progress,
+    ) -> Result<Render>;
+
+    /// Resolves `spec` for `scene` and renders it: [`Pass::new`], then [`Renderer::render`].
     ///
     /// # Errors
     /// Invalid spec for the scene, or a backend failure.
-    fn render(
+    fn resolve_and_render(
         &mut self,
         scene: &sylva_scene::Scene,
         spec: &RenderSpec,
         progress: &dyn Progress,
-    ) -> Result<Render>;
+    ) -> Result<Render> {
+        let pass = Pass::new(scene, spec)?;
+        self.render(scene, &pass, progress)
+    }
 }

@@ -1,7 +1,7 @@
 //! A spec resolved against a scene into the numbers both backends use.
 
 use crate::Sensor;
-use crate::{BandKind, Error, RenderSpec, Result, SensorKind, StderrTarget};
+use crate::{BandKind, Error, RenderSpec, Result, SensorField, SensorKind, StderrTarget};
 use glam::Vec3;
 use sylva_optics::boundary::Prism;
 use sylva_optics::sensor::{Fisheye, OrthoGrid, Pinhole};
@@ -96,10 +96,21 @@ pub struct Pass {
     pub max_depth: u32,
     /// Every image of every sensor, in spec order.
     pub views: Vec<PassView>,
+    /// The spec resolved (sensor names and views for the renderers' outputs).
+    pub spec: RenderSpec,
+}
+
+/// A [`Error::Sensor`] about `field` of sensor `sensor`.
+fn sensor_err(sensor: &str, field: SensorField, message: impl Into<String>) -> Error {
+    Error::Sensor {
+        sensor: sensor.to_string(),
+        field,
+        message: message.into(),
+    }
 }
 
 impl Pass {
-    /// Resolves `spec` for `scene`.
+    /// Resolves `spec` for `scene`. The pass is for this scene only: a renderer is handed both.
     ///
     /// # Errors
     /// Too many bands, a material without optics for a band, a thermal band without a range or
@@ -187,10 +198,11 @@ impl Pass {
         let mut views = Vec::new();
         for (si, sensor) in spec.sensors.iter().enumerate() {
             if sensor.spp == 0 {
-                return Err(Error::Spec(format!(
-                    "sensor `{}`: spp must be at least 1",
-                    sensor.name
-                )));
+                return Err(sensor_err(
+                    &sensor.name,
+                    SensorField::Spp,
+                    "spp must be at least 1",
+                ));
             }
             match &sensor.kind {
                 SensorKind::Orthographic {
@@ -211,7 +223,7 @@ impl Pass {
                     let z_ref = z_ref.map_or(z_ground, |z| z - oz);
                     for (x, y) in [(fp[0][0], fp[1][0]), (fp[0][1], fp[1][1])] {
                         sylva_scene::local::check_local("the footprint", [x, y, z_ref])
-                            .map_err(|m| Error::Spec(format!("sensor `{}`: {m}", sensor.name)))?;
+                            .map_err(|m| sensor_err(&sensor.name, SensorField::Footprint, m))?;
                     }
                     let grid = OrthoGrid {
                         x: [fp[0][0] as f32, fp[0][1] as f32],
@@ -244,24 +256,32 @@ impl Pass {
                 } => {
                     let name = &sensor.name;
                     if !(*fov_deg > 0.0 && *fov_deg < 180.0) {
-                        return Err(Error::Spec(format!(
-                            "sensor `{name}`: field of view {fov_deg}° must be in (0, 180) for a perspective camera (use a fisheye for a hemisphere)"
+                        return Err(sensor_err(name, SensorField::FieldOfView, format!(
+                            "field of view {fov_deg}° must be in (0, 180) for a perspective camera (use a fisheye for a hemisphere)"
                         )));
                     }
                     if *width == 0 || *height == 0 {
-                        return Err(Error::Spec(format!(
-                            "sensor `{name}`: the image needs at least 1 × 1 pixels, not {width} × {height}"
-                        )));
+                        return Err(sensor_err(
+                            name,
+                            SensorField::Pixels,
+                            format!(
+                                "the image needs at least 1 × 1 pixels, not {width} × {height}"
+                            ),
+                        ));
                     }
                     check_pixels(name, *width, *height)?;
                     let pos = camera_position(scene, name, position)?;
-                    let look_v = finite_vec(name, "look", look)?;
-                    let up_v = finite_vec(name, "up", up)?;
+                    let look_v = finite_vec(name, SensorField::Look, "look", look)?;
+                    let up_v = finite_vec(name, SensorField::Up, "up", up)?;
                     let cam = Pinhole::new(pos, look_v, up_v, *fov_deg as f32, *width, *height)
                         .ok_or_else(|| {
-                            Error::Spec(format!(
-                                "sensor `{name}`: look {look:?} must be non-zero and not parallel to up {up:?}"
-                            ))
+                            sensor_err(
+                                name,
+                                SensorField::Look,
+                                format!(
+                                    "look {look:?} must be non-zero and not parallel to up {up:?}"
+                                ),
+                            )
                         })?;
                     views.push(camera_view(
                         si,
@@ -281,14 +301,25 @@ impl Pass {
                 } => {
                     let name = &sensor.name;
                     if !(*fov_deg > 0.0 && *fov_deg <= 180.0) {
-                        return Err(Error::Spec(format!(
-                            "sensor `{name}`: fisheye field of view {fov_deg}° must be in (0, 180]"
-                        )));
+                        return Err(sensor_err(
+                            name,
+                            SensorField::FieldOfView,
+                            format!("fisheye field of view {fov_deg}° must be in (0, 180]"),
+                        ));
                     }
                     if *size == 0 || *rings == 0 {
-                        return Err(Error::Spec(format!(
-                            "sensor `{name}`: a fisheye needs size ≥ 1 and rings ≥ 1, not size {size}, rings {rings}"
-                        )));
+                        let field = if *size == 0 {
+                            SensorField::Pixels
+                        } else {
+                            SensorField::Rings
+                        };
+                        return Err(sensor_err(
+                            name,
+                            field,
+                            format!(
+                            "a fisheye needs size ≥ 1 and rings ≥ 1, not size {size}, rings {rings}"
+                        ),
+                        ));
                     }
                     check_pixels(name, *size, *size)?;
                     let pos = camera_position(scene, name, position)?;
@@ -311,14 +342,16 @@ impl Pass {
                 SensorKind::Brf { cells } => {
                     let name = &sensor.name;
                     if scene.tile.boundary != Boundary::Periodic {
-                        return Err(Error::Spec(format!(
-                            "sensor `{name}`: the brf sensor needs the periodic boundary (the BRF of an open plot has no edge-free definition); use orthographic views"
-                        )));
+                        return Err(sensor_err(name, SensorField::Boundary,
+                            "the brf sensor needs the periodic boundary (the BRF of an open plot has no edge-free definition); use orthographic views"
+                        ));
                     }
                     if *cells == 0 {
-                        return Err(Error::Spec(format!(
-                            "sensor `{name}`: cells must be at least 1"
-                        )));
+                        return Err(sensor_err(
+                            name,
+                            SensorField::Cells,
+                            "cells must be at least 1",
+                        ));
                     }
                     check_pixels(name, *cells, *cells)?;
                     let grid = OrthoGrid {
@@ -362,6 +395,7 @@ impl Pass {
             min_depth: spec.min_depth,
             max_depth: spec.max_depth,
             views,
+            spec: spec.clone(),
         })
     }
 }
@@ -377,9 +411,11 @@ fn whole_cells(sensor: &str, range: [f64; 2], resolution_m: f64, what: &str) -> 
         || r < 1.0
         || (cells - r).abs() > 1e-6 * r.max(1.0)
     {
-        return Err(Error::Spec(format!(
-            "sensor `{sensor}`: footprint {what} {lo}..{hi} is not a whole number of {resolution_m} m pixels"
-        )));
+        return Err(sensor_err(
+            sensor,
+            SensorField::Footprint,
+            format!("footprint {what} {lo}..{hi} is not a whole number of {resolution_m} m pixels"),
+        ));
     }
     Ok(r as u32)
 }
@@ -387,9 +423,11 @@ fn whole_cells(sensor: &str, range: [f64; 2], resolution_m: f64, what: &str) -> 
 /// Rejects images over [`MAX_VIEW_PIXELS`].
 fn check_pixels(sensor: &str, width: u32, height: u32) -> Result<()> {
     if width as u64 * height as u64 > MAX_VIEW_PIXELS {
-        return Err(Error::Spec(format!(
-            "sensor `{sensor}`: {width} × {height} pixels exceeds the limit of {MAX_VIEW_PIXELS}"
-        )));
+        return Err(sensor_err(
+            sensor,
+            SensorField::Pixels,
+            format!("{width} × {height} pixels exceeds the limit of {MAX_VIEW_PIXELS}"),
+        ));
     }
     Ok(())
 }
@@ -397,20 +435,23 @@ fn check_pixels(sensor: &str, width: u32, height: u32) -> Result<()> {
 /// The unit direction toward the sensor of `view`, whose zenith must be in [0, 90).
 fn view_direction(sensor: &str, view: &crate::View) -> Result<Vec3> {
     if !(0.0..90.0).contains(&view.zenith_deg) {
-        return Err(Error::Spec(format!(
-            "sensor `{sensor}`: view zenith {} must be in [0, 90)",
-            view.zenith_deg
-        )));
+        return Err(sensor_err(
+            sensor,
+            SensorField::ViewZenith,
+            format!("view zenith {} must be in [0, 90)", view.zenith_deg),
+        ));
     }
     Ok(frame::dir_deg(view.zenith_deg, view.azimuth_deg))
 }
 
-/// A finite 3-vector.
-fn finite_vec(sensor: &str, what: &str, v: &[f64; 3]) -> Result<Vec3> {
+/// A finite 3-vector (`what` of the sensor, its `field`).
+fn finite_vec(sensor: &str, field: SensorField, what: &str, v: &[f64; 3]) -> Result<Vec3> {
     if v.iter().any(|x| !x.is_finite()) {
-        return Err(Error::Spec(format!(
-            "sensor `{sensor}`: {what} {v:?} must be finite"
-        )));
+        return Err(sensor_err(
+            sensor,
+            field,
+            format!("{what} {v:?} must be finite"),
+        ));
     }
     Ok(Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32))
 }
@@ -419,19 +460,23 @@ fn finite_vec(sensor: &str, what: &str, v: &[f64; 3]) -> Result<Vec3> {
 /// ([`sylva_scene::local::check_local`]) and above the ground (where there is one); returned
 /// local.
 fn camera_position(scene: &Scene, sensor: &str, p: &[f64; 3]) -> Result<Vec3> {
-    finite_vec(sensor, "position", p)?;
+    finite_vec(sensor, SensorField::Position, "position", p)?;
     let local = scene.to_local(*p);
     sylva_scene::local::check_local(&format!("the camera position {p:?}"), local)
-        .map_err(|m| Error::Spec(format!("sensor `{sensor}`: {m}")))?;
+        .map_err(|m| sensor_err(sensor, SensorField::Position, m))?;
     if let Some(h) = scene.ground_height_at(local[0], local[1]) {
         if local[2] <= h {
-            return Err(Error::Spec(format!(
-                "sensor `{sensor}`: the camera at height {} is below the ground ({:.3} m at x = {}, y = {})",
-                p[2],
-                h + scene.origin[2],
-                p[0],
-                p[1]
-            )));
+            return Err(sensor_err(
+                sensor,
+                SensorField::Position,
+                format!(
+                    "the camera at height {} is below the ground ({:.3} m at x = {}, y = {})",
+                    p[2],
+                    h + scene.origin[2],
+                    p[0],
+                    p[1]
+                ),
+            ));
         }
     }
     Ok(Vec3::new(local[0] as f32, local[1] as f32, local[2] as f32))
@@ -467,22 +512,30 @@ fn camera_view(
 /// A target needs a value, positive and finite, and a cap of at least the first round.
 fn check_target(sensor: &str, t: &StderrTarget, spp: u32) -> Result<()> {
     if t.brf.is_none() && t.bt_k.is_none() {
-        return Err(Error::Spec(format!(
-            "sensor `{sensor}`: stderr_target needs `brf` or `bt` (or both)"
-        )));
+        return Err(sensor_err(
+            sensor,
+            SensorField::StderrTarget,
+            "stderr_target needs `brf` or `bt` (or both)",
+        ));
     }
     for v in [t.brf, t.bt_k].into_iter().flatten() {
         if !(v > 0.0 && v.is_finite()) {
-            return Err(Error::Spec(format!(
-                "sensor `{sensor}`: stderr_target {v} must be positive and finite"
-            )));
+            return Err(sensor_err(
+                sensor,
+                SensorField::StderrTarget,
+                format!("stderr_target {v} must be positive and finite"),
+            ));
         }
     }
     if t.max_spp < spp {
-        return Err(Error::Spec(format!(
-            "sensor `{sensor}`: stderr_target max_spp {} is below the first round's spp {spp}",
-            t.max_spp
-        )));
+        return Err(sensor_err(
+            sensor,
+            SensorField::StderrTarget,
+            format!(
+                "stderr_target max_spp {} is below the first round's spp {spp}",
+                t.max_spp
+            ),
+        ));
     }
     Ok(())
 }

@@ -7,7 +7,7 @@
 use std::time::Instant;
 use sylva_cpu::CpuRenderer;
 use sylva_render::{NoProgress, Renderer};
-use sylva_sweep::{run_sweep, summary_rows, table_rows, SweepOptions};
+use sylva_sweep::{run_sweep, table_rows, SweepOptions};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
@@ -59,14 +59,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let scene = exp.build_scene()?;
         t_gen += tg.elapsed().as_secs_f64();
         let mut fresh = CpuRenderer::new(threads);
-        let render = fresh.render(&scene, &exp.render_spec(spp), &NoProgress)?;
+        let render = fresh.resolve_and_render(&scene, &exp.render_spec(spp), &NoProgress)?;
         t_bvh += render
             .timings
             .iter()
             .filter(|t| t.stage == "bvh_build")
             .map(|t| t.seconds)
             .sum::<f64>();
-        rows.extend(table_rows(k, &p.values, &summary_rows(&exp, &render)));
+        let tables = sylva_exp::summary::band_tables(&exp.bands);
+        let summary = sylva_exp::summary_rows(&exp, &render, &tables)?;
+        rows.extend(table_rows(k, &p.values, &summary));
     }
     let without = t.elapsed().as_secs_f64();
     println!(

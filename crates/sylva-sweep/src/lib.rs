@@ -16,8 +16,9 @@
 //!   from the previous point's and otherwise swaps in the point's materials. Renderers cache
 //!   their acceleration structures by [`sylva_scene::Scene::geometry_hash`] (the CPU renderer
 //!   does), so a sweep over optics, temperatures, sun or views builds them once.
-//! - **Numbers.** The table's `value`/`stderr` are `summary.csv`'s ([`summary_rows`], checked
-//!   against [`sylva_exp::write_outputs`] by a test), written with round-trip precision.
+//! - **Numbers.** The table's `value`/`stderr` are `summary.csv`'s: the rows of
+//!   [`sylva_exp::summary_rows`], the one rule a plain run's `summary.csv` is written from too,
+//!   written with round-trip precision.
 //! - **Shards** are contiguous blocks of points ([`Shard`]); each writes its table and then a
 //!   done file, so a killed shard leaves no done file and reruns alone, and a finished one is
 //!   skipped. [`merge`] checks that every point appears exactly once and that all shards agree
@@ -49,8 +50,8 @@ pub use progress::{
     eta, format_eta, format_progress, rate, NoSweepProgress, PointsAsProgress, SweepProgress,
 };
 pub use run::{
-    point_dir, read_done, run_sweep, stem, summary_rows, sweep_hash, table_rows, DoneFile,
-    SweepOptions, SweepReport, ACCEL_STAGES,
+    point_dir, read_done, run_sweep, stem, sweep_hash, table_rows, DoneFile, SweepOptions,
+    SweepReport, ACCEL_STAGES,
 };
 pub use sweep::{from_str, load, Point, Shard, Sweep};
 pub use table::{read_parquet, Row, Table};

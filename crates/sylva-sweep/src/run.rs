@@ -11,12 +11,9 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use sylva_exp::schema::SceneDef;
-use sylva_exp::{
-    anisotropy_rows, band_mean_value, write_atomic, Experiment, Object, Quantity, RunInfo,
-    SummaryRow,
-};
-use sylva_optics::thermal::{band_centre_temperature, planck_dt, PlanckTable};
-use sylva_render::{BandKind, NoProgress, Progress, Render, Renderer, Timing};
+use sylva_exp::summary::band_tables;
+use sylva_exp::{write_atomic, Experiment, Object, RunInfo, RunResult, SummaryRow};
+use sylva_render::{NoProgress, Progress, Renderer, Timing};
 use sylva_scene::{Scene, Tile};
 
 /// Timing stages by which a renderer reports building an acceleration structure. A render
@@ -231,87 +228,6 @@ fn set_materials(scene: &mut Scene, exp: &Experiment) -> std::result::Result<(),
     }
     scene.materials = fresh.materials;
     Ok(())
-}
-
-/// The rows of `summary.csv` for `render` of `exp`: the numbers [`sylva_exp::write_outputs`]
-/// writes (BRF = π × image-mean radiance; BT by the inverse band-mean Planck function of the
-/// image-mean radiance with its delta-method standard error; band-centre BT; directional
-/// anisotropy over principal-plane sweeps), computed without writing any file. A test checks it
-/// against `write_outputs` row for row.
-pub fn summary_rows(exp: &Experiment, render: &Render) -> Vec<SummaryRow> {
-    summary_rows_cached(exp, render, &mut PlanckCache::default())
-}
-
-/// Planck tables by band range, kept across the points of a sweep (building one takes
-/// milliseconds, as long as a small render).
-#[derive(Default)]
-pub(crate) struct PlanckCache(Vec<([u64; 2], PlanckTable)>);
-
-impl PlanckCache {
-    fn get(&mut self, r: [f64; 2]) -> PlanckTable {
-        let key = [r[0].to_bits(), r[1].to_bits()];
-        if let Some((_, t)) = self.0.iter().find(|(k, _)| *k == key) {
-            return t.clone();
-        }
-        let t = PlanckTable::new(r);
-        self.0.push((key, t.clone()));
-        t
-    }
-}
-
-pub(crate) fn summary_rows_cached(
-    exp: &Experiment,
-    render: &Render,
-    cache: &mut PlanckCache,
-) -> Vec<SummaryRow> {
-    let tables: Vec<Option<PlanckTable>> = exp
-        .bands
-        .iter()
-        .map(|b| match (&b.kind, b.range_um) {
-            (BandKind::Thermal { .. }, Some(r)) => Some(cache.get(r)),
-            _ => None,
-        })
-        .collect();
-    let mut summary = Vec::new();
-    let mut vi = 0usize;
-    for sensor in &exp.sensors {
-        let n_views = sensor
-            .views
-            .len()
-            .min(render.views.len().saturating_sub(vi));
-        let views = &render.views[vi..vi + n_views];
-        vi += n_views;
-        let first_row = summary.len();
-        for v in views {
-            for (b, img) in v.bands.iter().enumerate().take(exp.bands.len()) {
-                let (m, e) = img.image_mean();
-                let band = exp.bands[b].name.as_str();
-                let row = |quantity, value, stderr| {
-                    SummaryRow::new(&sensor.name, &v.view, band, (quantity, value, stderr))
-                };
-                let (quantity, value, se) = band_mean_value(tables[b].as_ref(), m, e);
-                summary.push(row(quantity, value, se));
-                if let (Some(t), true) =
-                    (&tables[b], exp.band_centre.get(b).copied().unwrap_or(false))
-                {
-                    let tc = band_centre_temperature(t.range_um(), m);
-                    let lc = 0.5 * (t.range_um()[0] + t.range_um()[1]);
-                    summary.push(row(Quantity::BtBandCentre, tc, e / planck_dt(lc, tc)));
-                }
-            }
-        }
-        // Directional anisotropy of thermal bands over a principal-plane sweep.
-        if views.len() > 1 && views.iter().all(|v| v.view.signed_zenith_deg.is_some()) {
-            for (b, t) in tables.iter().enumerate() {
-                if t.is_none() {
-                    continue;
-                }
-                let da = anisotropy_rows(&summary[first_row..], &exp.bands[b].name);
-                summary.extend(da);
-            }
-        }
-    }
-    summary
 }
 
 /// The table rows of point `point` with parameter `values` from its summary rows.
@@ -631,7 +547,6 @@ impl PointFailure {
 #[derive(Default)]
 pub(crate) struct PointRunner {
     scene: Option<(GeometryKey, Scene)>,
-    planck: PlanckCache,
     pub stats: RunStats,
 }
 
@@ -666,12 +581,13 @@ impl PointRunner {
         self.stats.t_generate += t.elapsed().as_secs_f64();
         let s = &self.scene.as_ref().expect("built or reused above").1;
 
-        // The --spp override is budgeted per point, as `sylva run` does (limits.max_samples).
-        exp.check_spp_override(settings.spp)
-            .map_err(|e| PointFailure::Point(sweep.point_error(k, e)))?;
-        let spec = exp.render_spec(settings.spp);
+        // The --spp override is budgeted per point, as `sylva run` does (limits.max_samples);
+        // the spec is resolved once, as `sylva run` does, and that pass is rendered.
+        let point = |e| PointFailure::Point(sweep.point_error(k, e));
+        exp.check_spp_override(settings.spp).map_err(point)?;
+        let pass = exp.check_render(s, settings.spp).map_err(point)?;
         let t = Instant::now();
-        let render = match renderer.render(s, &spec, render_progress) {
+        let render = match renderer.render(s, &pass, render_progress) {
             Ok(r) => r,
             Err(e) => {
                 let device = matches!(e, sylva_render::Error::Backend { .. });
@@ -710,18 +626,15 @@ impl PointRunner {
                 sweep.len(),
                 sweep.describe(k)
             ));
-            sylva_exp::write_outputs(
-                &exp,
-                &s.content_hash(),
-                &sylva_exp::georef::SceneFrame::of(s),
-                &render,
-                &point_dir(&settings.out_dir, k),
-                &info,
-            )
-            .map_err(|e| PointFailure::Point(sweep.point_error(k, e)))?
-            .summary
+            let frame = sylva_exp::georef::SceneFrame::of(s);
+            let result =
+                RunResult::new(&exp, &s.content_hash(), &frame, &render, &info).map_err(point)?;
+            result
+                .write(&point_dir(&settings.out_dir, k))
+                .map_err(point)?;
+            result.summary
         } else {
-            summary_rows_cached(&exp, &render, &mut self.planck)
+            sylva_exp::summary_rows(&exp, &render, &band_tables(&exp.bands)).map_err(point)?
         };
         self.stats.t_outputs += t.elapsed().as_secs_f64();
         Ok(table_rows(k, &sweep.points[k].values, &summary))

@@ -19,16 +19,8 @@ pub const META_POINTS: &str = "sylva.points";
 /// Key-value metadata key of the shard (`I/N`) of a shard's table.
 pub const META_SHARD: &str = "sylva.shard";
 
-/// The fixed columns after the parameters.
-const TAIL: [&str; 7] = [
-    "sensor",
-    "view_zenith",
-    "view_azimuth",
-    "band",
-    "quantity",
-    "value",
-    "stderr",
-];
+/// The fixed columns after the parameters: `summary.csv`'s.
+const TAIL: [&str; 7] = sylva_exp::SUMMARY_COLUMNS;
 
 /// One row: a point's value of one quantity of one band of one sensor view.
 #[derive(Clone, Debug, PartialEq)]
@@ -219,15 +211,16 @@ impl Table {
         for p in &self.parameters {
             fields.push(field(p, Physical::DOUBLE)?);
         }
-        for (name, t) in [
-            ("sensor", Physical::BYTE_ARRAY),
-            ("view_zenith", Physical::DOUBLE),
-            ("view_azimuth", Physical::DOUBLE),
-            ("band", Physical::BYTE_ARRAY),
-            ("quantity", Physical::BYTE_ARRAY),
-            ("value", Physical::DOUBLE),
-            ("stderr", Physical::DOUBLE),
-        ] {
+        let types = [
+            Physical::BYTE_ARRAY,
+            Physical::DOUBLE,
+            Physical::DOUBLE,
+            Physical::BYTE_ARRAY,
+            Physical::BYTE_ARRAY,
+            Physical::DOUBLE,
+            Physical::DOUBLE,
+        ];
+        for (name, t) in TAIL.into_iter().zip(types) {
             fields.push(field(name, t)?);
         }
         let schema = Arc::new(

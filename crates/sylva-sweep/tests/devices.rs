@@ -8,7 +8,7 @@ use common::{sweep, FOREST};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 use sylva_cpu::CpuRenderer;
-use sylva_render::{Progress, Render, RenderSpec, Renderer};
+use sylva_render::{Pass, Progress, Render, Renderer};
 use sylva_sweep::{run_sweep_on, Error, SweepOptions, Worker};
 
 /// FOREST with 12 points: two LAIs (geometry) times six NIR reflectances (optics only).
@@ -45,7 +45,7 @@ impl Renderer for Failing {
     fn render(
         &mut self,
         scene: &sylva_scene::Scene,
-        spec: &RenderSpec,
+        pass: &Pass,
         progress: &dyn Progress,
     ) -> sylva_render::Result<Render> {
         self.renders += 1;
@@ -59,7 +59,7 @@ impl Renderer for Failing {
                 sylva_render::Error::Spec("a spec the scene cannot take (injected)".into())
             });
         }
-        self.inner.render(scene, spec, progress)
+        self.inner.render(scene, pass, progress)
     }
 }
 

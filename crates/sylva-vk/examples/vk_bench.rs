@@ -154,7 +154,9 @@ fn main() {
         for round in 0..2 {
             r.forget_structures();
             let t = std::time::Instant::now();
-            let out = r.render(&scene, &spec, &NoProgress).expect("render");
+            let out = r
+                .resolve_and_render(&scene, &spec, &NoProgress)
+                .expect("render");
             let total = t.elapsed().as_secs_f64();
             let s = r.last_stats().expect("stats");
             let stage = |name: &str| {

@@ -323,10 +323,9 @@ impl VulkanRenderer {
     fn render_impl(
         &mut self,
         scene: &Scene,
-        spec: &RenderSpec,
+        pass: &Pass,
         progress: &dyn Progress,
     ) -> Result<Render> {
-        let pass = Pass::new(scene, spec)?;
         let n = pass.n_bands;
         let mut timings = Vec::new();
         if self.pipelines[n - 1].is_none() {
@@ -377,8 +376,8 @@ impl VulkanRenderer {
         let mat_buf =
             self.ctx
                 .upload_buffer("materials", bytemuck::cast_slice(&materials), storage)?;
-        let groups = view_groups(&pass);
-        let (cameras, directions) = gpu_cameras(&pass, &groups);
+        let groups = view_groups(pass);
+        let (cameras, directions) = gpu_cameras(pass, &groups);
         let cam_buf = self
             .ctx
             .upload_buffer("cameras", bytemuck::cast_slice(&cameras), storage)?;
@@ -420,7 +419,7 @@ impl VulkanRenderer {
                 batches.push(1);
                 (moments(n) as u64 + 1) * g.len() as u64 * cells
             } else {
-                let views = self.views_per_launch(&pass, g);
+                let views = self.views_per_launch(pass, g);
                 batches.push(views);
                 max_pixels = max_pixels.max(cells * views as u64);
                 2 * n as u64 * cells * views as u64
@@ -463,8 +462,8 @@ impl VulkanRenderer {
             r: self,
             p: pipeline,
             bufs,
-            pass: &pass,
-            spec,
+            pass,
+            spec: &pass.spec,
             progress,
             clock: Clock::default(),
         };
@@ -1059,10 +1058,10 @@ impl Renderer for VulkanRenderer {
     fn render(
         &mut self,
         scene: &Scene,
-        spec: &RenderSpec,
+        pass: &Pass,
         progress: &dyn Progress,
     ) -> sylva_render::Result<Render> {
-        let out = self.render_impl(scene, spec, progress);
+        let out = self.render_impl(scene, pass, progress);
         if out.is_err() {
             // After a failed render (a lost device, say) nothing on the device is trusted.
             self.cache = None;

@@ -77,7 +77,8 @@ fn render(r: &mut dyn Renderer, scene: &Scene, seed: u64) -> Render {
         ortho_sensor(0.25, 30.0, 300.0, 32),
         seed,
     );
-    r.render(scene, &spec, &NoProgress).expect("render")
+    r.resolve_and_render(scene, &spec, &NoProgress)
+        .expect("render")
 }
 
 #[test]

@@ -84,7 +84,9 @@ fn errors_name_what_is_missing() {
         ("oom", "out of device memory"),
         ("device_lost", "device lost"),
     ] {
-        let e = with_fault(fault, || r.render(&scene, &spec, &NoProgress).err());
+        let e = with_fault(fault, || {
+            r.resolve_and_render(&scene, &spec, &NoProgress).err()
+        });
         match e {
             Some(sylva_render::Error::Backend { backend, message }) => {
                 assert_eq!(backend, "vulkan");
@@ -95,13 +97,13 @@ fn errors_name_what_is_missing() {
     }
     // After the injected failures the renderer still works.
     let out = r
-        .render(&scene, &spec, &NoProgress)
+        .resolve_and_render(&scene, &spec, &NoProgress)
         .expect("render after faults");
     let (m, _) = out.views[0].bands[0].image_mean();
     assert!((std::f64::consts::PI * m - 0.2).abs() < 1e-5, "{m}");
     // A spec error stays a spec error, not a backend error.
     let mut bad = spec.clone();
     bad.bands[0].name = "nir".into();
-    let e = r.render(&scene, &bad, &NoProgress).err();
+    let e = r.resolve_and_render(&scene, &bad, &NoProgress).err();
     assert!(matches!(e, Some(sylva_render::Error::Spec(_))), "{e:?}");
 }

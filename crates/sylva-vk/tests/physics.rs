@@ -34,7 +34,9 @@ fn lambertian_plane_brf_is_its_reflectance() {
             ortho_sensor(1.0, vz, va, 8),
             7,
         );
-        let out = r.render(&scene, &spec, &NoProgress).expect("render");
+        let out = r
+            .resolve_and_render(&scene, &spec, &NoProgress)
+            .expect("render");
         let v = &out.views[0];
         assert_eq!(v.nodata, 0);
         for (b, rho) in [(0usize, 0.12f64), (1, 0.31)] {
@@ -103,7 +105,9 @@ fn bi_lambertian_sheet_matches_the_closed_form() {
         ortho_sensor(1.25, 20.0, 300.0, 64),
         11,
     );
-    let out = r.render(&scene, &spec, &NoProgress).expect("render");
+    let out = r
+        .resolve_and_render(&scene, &spec, &NoProgress)
+        .expect("render");
     let v = &out.views[0];
     assert_eq!(v.nodata, 0);
     for (b, (rl, tl, rs)) in [
@@ -139,7 +143,9 @@ fn thermal_flat_ground_emits_and_reflects_the_sky() {
         },
     };
     let spec = spec(vec![tir], (40.0, 90.0), ortho_sensor(2.0, 10.0, 45.0, 4), 3);
-    let out = r.render(&scene, &spec, &NoProgress).expect("render");
+    let out = r
+        .resolve_and_render(&scene, &spec, &NoProgress)
+        .expect("render");
     let l = |t: f64| sylva_optics::thermal::band_radiance(range, t);
     let want = eps * l(305.0) + (1.0 - eps) * l(240.0);
     let got = out.views[0].bands[0].image_mean();
@@ -185,7 +191,9 @@ fn thermal_shadow_selects_the_shaded_temperature_through_the_boundary() {
         *z_ref = Some(0.0);
     }
     let spec = spec(vec![tir], (45.0, 90.0), sensor, 5);
-    let out = r.render(&scene, &spec, &NoProgress).expect("render");
+    let out = r
+        .resolve_and_render(&scene, &spec, &NoProgress)
+        .expect("render");
     let v = &out.views[0];
     let l = |t: f64| sylva_optics::thermal::band_radiance(range, t);
     // Columns away from the shadow and roof edges: (column, expected radiance).

@@ -66,7 +66,7 @@ fn open(dir: CacheDir) -> Option<VulkanRenderer> {
 }
 
 fn render(r: &mut VulkanRenderer) -> Render {
-    r.render(&scene(), &the_spec(), &NoProgress)
+    r.resolve_and_render(&scene(), &the_spec(), &NoProgress)
         .expect("render")
 }
 
@@ -206,7 +206,7 @@ fn an_unwritable_cache_folder_gives_one_note_and_the_same_images() {
         ortho_sensor(1.0, 0.0, 0.0, 2),
         3,
     );
-    r.render(&scene(), &red, &NoProgress)
+    r.resolve_and_render(&scene(), &red, &NoProgress)
         .expect("one-band render");
     assert_eq!(r.pipeline_cache_report().notes.len(), 1);
     let mut off = open(CacheDir::Off).unwrap();

@@ -11,9 +11,11 @@ use sylva_scene::{Boundary, Instance, Mesh, Scene};
 
 fn both(scene: &Scene, spec: &RenderSpec) -> Option<(Render, Render)> {
     let mut r = renderer()?;
-    let v = r.render(scene, spec, &NoProgress).expect("vulkan render");
+    let v = r
+        .resolve_and_render(scene, spec, &NoProgress)
+        .expect("vulkan render");
     let c = sylva_cpu::CpuRenderer::new(Some(2))
-        .render(scene, spec, &NoProgress)
+        .resolve_and_render(scene, spec, &NoProgress)
         .expect("cpu render");
     Some((v, c))
 }

@@ -69,7 +69,7 @@ fn launch_splitting_changes_nothing_but_rounding() {
     );
     r.set_paths_per_launch(1 << 14);
     let count = Count::default();
-    let big = r.render(&scene, &spec, &count).expect("render");
+    let big = r.resolve_and_render(&scene, &spec, &count).expect("render");
     let pixels = 64u64;
     assert_eq!(count.started.load(Ordering::Relaxed), pixels * 100);
     assert_eq!(count.done.load(Ordering::Relaxed), pixels * 100);
@@ -77,7 +77,9 @@ fn launch_splitting_changes_nothing_but_rounding() {
     assert_eq!(r.last_stats().expect("stats").launches, 2);
 
     r.set_paths_per_launch(20);
-    let small = r.render(&scene, &spec, &NoProgress).expect("render");
+    let small = r
+        .resolve_and_render(&scene, &spec, &NoProgress)
+        .expect("render");
     // 100 samples × 4 blocks of 2 rows.
     assert_eq!(r.last_stats().expect("stats").launches, 400);
     let (a, b) = (&big.views[0].bands[0], &small.views[0].bands[0]);
@@ -127,13 +129,15 @@ fn views_in_one_launch_are_the_same_as_one_launch_each() {
     r.set_paths_per_launch(1 << 14);
 
     let count = Count::default();
-    let together = r.render(&scene, &spec, &count).expect("render");
+    let together = r.resolve_and_render(&scene, &spec, &count).expect("render");
     let launches_together = r.last_stats().expect("stats").launches;
     // 64 pixels × (5 views × 6 spp + 5 views × 5 spp).
     assert_eq!(count.done.load(Ordering::Relaxed), 64 * 5 * (6 + 5));
     assert_eq!(count.started.load(Ordering::Relaxed), 64 * 5 * (6 + 5));
     r.set_max_views_per_launch(1);
-    let apart = r.render(&scene, &spec, &NoProgress).expect("render");
+    let apart = r
+        .resolve_and_render(&scene, &spec, &NoProgress)
+        .expect("render");
     let launches_apart = r.last_stats().expect("stats").launches;
     // One launch for the plane's 5 views and one for the targeted sensor's first round, then
     // one per view and round (2 → 4 → 5 spp would be two more rounds: see next_round); apart,
@@ -187,7 +191,9 @@ fn stats_report_memory_and_structures() {
         ortho_sensor(2.5, 0.0, 0.0, 2),
         1,
     );
-    let out = r.render(&scene, &spec, &NoProgress).expect("render");
+    let out = r
+        .resolve_and_render(&scene, &spec, &NoProgress)
+        .expect("render");
     let s = r.last_stats().expect("stats");
     assert_eq!(s.timings, out.timings);
     assert_eq!(s.rays, out.rays);
@@ -223,9 +229,11 @@ fn pixels_that_see_nothing_are_no_data_as_on_the_cpu() {
         ortho_sensor(0.5, 25.0, 10.0, 4),
         3,
     );
-    let v = r.render(&scene, &spec, &NoProgress).expect("render");
+    let v = r
+        .resolve_and_render(&scene, &spec, &NoProgress)
+        .expect("render");
     let c = sylva_cpu::CpuRenderer::new(Some(2))
-        .render(&scene, &spec, &NoProgress)
+        .resolve_and_render(&scene, &spec, &NoProgress)
         .expect("cpu render");
     let (vv, cv) = (&v.views[0], &c.views[0]);
     assert!(vv.nodata > 0 && vv.nodata < (vv.width * vv.height) as u64);
@@ -246,7 +254,9 @@ fn an_empty_scene_is_all_no_data() {
         ortho_sensor(5.0, 0.0, 0.0, 1),
         3,
     );
-    let out = r.render(&scene, &spec, &NoProgress).expect("render");
+    let out = r
+        .resolve_and_render(&scene, &spec, &NoProgress)
+        .expect("render");
     assert_eq!(out.views[0].nodata, 4);
     assert!(out.views[0].bands[0].mean.iter().all(|m| m.is_nan()));
 }

@@ -85,13 +85,17 @@ fn same_geometry_reuses_structures_and_matches_a_fresh_renderer() {
     assert_eq!(a.geometry_hash(), b.geometry_hash());
     assert_eq!(r.accel_builds(), 0);
 
-    let ra = r.render(&a, &spec, &NoProgress).expect("first render");
+    let ra = r
+        .resolve_and_render(&a, &spec, &NoProgress)
+        .expect("first render");
     assert_eq!(r.accel_builds(), 1);
     assert!(!r.last_stats().expect("stats").reused_structures);
     assert!(timing(&ra, "blas_build") > 0.0 && timing(&ra, "tlas_build") > 0.0);
     let built = r.last_stats().expect("stats").clone();
 
-    let rb = r.render(&b, &spec, &NoProgress).expect("second render");
+    let rb = r
+        .resolve_and_render(&b, &spec, &NoProgress)
+        .expect("second render");
     assert_eq!(r.accel_builds(), 1, "the second render must not rebuild");
     let s = r.last_stats().expect("stats");
     assert!(s.reused_structures);
@@ -109,7 +113,7 @@ fn same_geometry_reuses_structures_and_matches_a_fresh_renderer() {
         let mut fresh = VulkanRenderer::new(DeviceSelector::Index(r.device_info().index))
             .expect("fresh renderer");
         let f = fresh
-            .render(scene, &spec, &NoProgress)
+            .resolve_and_render(scene, &spec, &NoProgress)
             .expect("fresh render");
         assert_eq!(fresh.accel_builds(), 1);
         assert_same_image(reused, &f);
@@ -122,12 +126,12 @@ fn same_geometry_reuses_structures_and_matches_a_fresh_renderer() {
         ortho_sensor(1.0, 20.0, 250.0, 8),
         5,
     );
-    r.render(&a, &red_only, &NoProgress)
+    r.resolve_and_render(&a, &red_only, &NoProgress)
         .expect("one-band render");
     assert_eq!(r.accel_builds(), 1);
     // Forgetting the structures makes the next render build again.
     r.forget_structures();
-    r.render(&a, &red_only, &NoProgress)
+    r.resolve_and_render(&a, &red_only, &NoProgress)
         .expect("render after forgetting");
     assert_eq!(r.accel_builds(), 2);
     assert!(!r.last_stats().expect("stats").reused_structures);
@@ -142,14 +146,19 @@ fn a_changed_instance_transform_rebuilds() {
     moved.instances[1].transform.translation.z += 0.5;
     assert_ne!(a.geometry_hash(), moved.geometry_hash());
 
-    r.render(&a, &spec, &NoProgress).expect("render");
+    r.resolve_and_render(&a, &spec, &NoProgress)
+        .expect("render");
     assert_eq!(r.accel_builds(), 1);
-    let rm = r.render(&moved, &spec, &NoProgress).expect("render moved");
+    let rm = r
+        .resolve_and_render(&moved, &spec, &NoProgress)
+        .expect("render moved");
     assert_eq!(r.accel_builds(), 2);
     assert!(!r.last_stats().expect("stats").reused_structures);
     assert!(timing(&rm, "blas_build") > 0.0 && timing(&rm, "tlas_build") > 0.0);
     // Only the last geometry is kept: going back rebuilds too.
-    let ra = r.render(&a, &spec, &NoProgress).expect("render again");
+    let ra = r
+        .resolve_and_render(&a, &spec, &NoProgress)
+        .expect("render again");
     assert_eq!(r.accel_builds(), 3);
 
     // The rebuilt structures are the moved scene's: same image as a fresh renderer.
@@ -157,8 +166,15 @@ fn a_changed_instance_transform_rebuilds() {
         VulkanRenderer::new(DeviceSelector::Index(r.device_info().index)).expect("fresh renderer");
     assert_same_image(
         &rm,
-        &fresh.render(&moved, &spec, &NoProgress).expect("fresh"),
+        &fresh
+            .resolve_and_render(&moved, &spec, &NoProgress)
+            .expect("fresh"),
     );
-    assert_same_image(&ra, &fresh.render(&a, &spec, &NoProgress).expect("fresh"));
+    assert_same_image(
+        &ra,
+        &fresh
+            .resolve_and_render(&a, &spec, &NoProgress)
+            .expect("fresh"),
+    );
     assert_eq!(fresh.accel_builds(), 2);
 }

@@ -189,7 +189,8 @@ fn assert_z(what: &str, (n, mean, sd): (usize, f64, f64)) {
 }
 
 fn render(r: &mut dyn Renderer, scene: &Scene, spec: &RenderSpec) -> Render {
-    r.render(scene, spec, &NoProgress).expect("render")
+    r.resolve_and_render(scene, spec, &NoProgress)
+        .expect("render")
 }
 
 fn the_pinhole(scene: &Scene, spec: &RenderSpec) -> Pinhole {

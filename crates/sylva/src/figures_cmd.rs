@@ -329,15 +329,7 @@ pub(crate) fn read_run_json(path: &Path) -> Result<RunMeta> {
 }
 
 /// The columns `summary.csv` must have (in any order; others are ignored).
-const SUMMARY_COLUMNS: [&str; 7] = [
-    "sensor",
-    "view_zenith",
-    "view_azimuth",
-    "band",
-    "quantity",
-    "value",
-    "stderr",
-];
+const SUMMARY_COLUMNS: [&str; 7] = sylva_exp::SUMMARY_COLUMNS;
 
 /// Parses `summary.csv` text; `path` is for messages (`FILE:LINE: …`).
 pub(crate) fn parse_summary(text: &str, path: &Path) -> Result<Vec<SummaryRow>> {

@@ -110,7 +110,7 @@ pub fn spec(
 /// Renders on `threads` threads (None: all).
 pub fn render(scene: &Scene, spec: &RenderSpec, threads: Option<usize>) -> Render {
     CpuRenderer::new(threads)
-        .render(scene, spec, &NoProgress)
+        .resolve_and_render(scene, spec, &NoProgress)
         .expect("render succeeds")
 }
 

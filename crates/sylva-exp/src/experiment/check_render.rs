@@ -1,15 +1,36 @@
-//! Checks of the render spec that only the built scene shows (a camera below a DEM ground),
-//! reported at the sensor's line.
-
-use crate::error::{Diagnostic, Diagnostics, Error, Result};
-use sylva_render::SensorKind;
+//! Resolving the render spec against the built scene: the [`Pass`] the renderer is handed, and
+//! the problems that only the scene shows (a camera below a DEM ground) reported at the key of
+//! the sensor field that the renderer's structured error names.
 
 use super::Experiment;
+use crate::error::{Diagnostic, Diagnostics, Error, Result};
+use sylva_render::{Pass, SensorField, SensorKind};
+
+/// The keys (below the sensor's kind block, or the sensor itself) that may hold `field`, most
+/// specific first.
+fn field_keys(field: SensorField) -> &'static [&'static str] {
+    match field {
+        SensorField::Spp => &["spp"],
+        SensorField::Footprint => &["footprint", "resolution"],
+        SensorField::Pixels => &["pixels", "cells", "resolution", "footprint"],
+        SensorField::Position => &["position", "target"],
+        SensorField::Look => &["look", "look_at", "target"],
+        SensorField::Up => &["up"],
+        SensorField::FieldOfView => &["fov"],
+        SensorField::Rings => &["rings"],
+        SensorField::Cells => &["cells"],
+        SensorField::Boundary => &[],
+        SensorField::ViewZenith => &["zenith", "zeniths", "directions", "hemisphere"],
+        SensorField::StderrTarget => &["stderr_target"],
+    }
+}
 
 impl Experiment {
-    /// Resolves the render spec against the built `scene` ([`sylva_render::Pass::new`]) and
-    /// reports a problem that only the scene shows — a camera below a DEM ground, say — as a
-    /// diagnostic at the sensor's line (`sensors.NAME.KIND.position` for a camera's height).
+    /// Resolves the render spec against the built `scene` ([`sylva_render::Pass::new`]), once:
+    /// the pass is what the renderer is then handed. A problem of one sensor that only the
+    /// scene shows (a camera below a DEM ground, say) is a diagnostic at the key of the field
+    /// the error names (`sensors.NAME.KIND.position` for a camera's height), or at the
+    /// sensor's kind block when the file does not give that key.
     ///
     /// # Errors
     /// [`Error::Invalid`] with that diagnostic; [`Error::Render`] for a spec error that names no
@@ -18,47 +39,60 @@ impl Experiment {
         &self,
         scene: &sylva_scene::Scene,
         spp_override: Option<u32>,
-    ) -> Result<()> {
+    ) -> Result<Pass> {
         let spec = self.render_spec(spp_override);
-        match sylva_render::Pass::new(scene, &spec) {
-            Ok(_) => Ok(()),
-            Err(sylva_render::Error::Spec(message)) => {
-                let named = self.sensors.iter().find_map(|s| {
-                    let prefix = format!("sensor `{}`: ", s.name);
-                    message
-                        .strip_prefix(&prefix)
-                        .map(|rest| (s, rest.to_string()))
-                });
-                let Some((sensor, rest)) = named else {
-                    return Err(Error::Render(sylva_render::Error::Spec(message)));
-                };
-                let key = format!("sensors.{}", sensor.name);
-                let kind = match sensor.kind {
-                    SensorKind::Orthographic { .. } => None,
-                    SensorKind::Perspective { .. } => Some("perspective"),
-                    SensorKind::Fisheye { .. } => Some("fisheye"),
-                    SensorKind::Brf { .. } => Some("brf"),
-                };
-                let mut path = match kind {
-                    Some(k) if self.spans.contains(&format!("{key}.{k}")) => format!("{key}.{k}"),
-                    _ => key.clone(),
-                };
-                if rest.contains("below the ground") || rest.contains("the camera position") {
-                    let p = format!("{path}.position");
-                    if self.spans.contains(&p) {
-                        path = p;
-                    }
-                }
+        match Pass::new(scene, &spec) {
+            Ok(pass) => Ok(pass),
+            Err(sylva_render::Error::Sensor {
+                sensor,
+                field,
+                message,
+            }) => {
+                let path = self.sensor_field_key(&sensor, field);
                 let (line, column) = self.spans.locate(&path);
                 Err(Error::Invalid(Diagnostics(vec![Diagnostic {
                     file: self.file.clone(),
                     line,
                     column,
                     path,
-                    message: rest,
+                    message,
                 }])))
             }
             Err(e) => Err(Error::Render(e)),
         }
+    }
+
+    /// The key path of `field` of sensor `name` in the file: the first of the field's keys
+    /// given in the sensor's kind block or at the sensor's level, else the kind block, else
+    /// the sensor.
+    fn sensor_field_key(&self, name: &str, field: SensorField) -> String {
+        let base = format!("sensors.{name}");
+        let kinds: &[&str] = match self
+            .sensors
+            .iter()
+            .find(|s| s.name == name)
+            .map(|s| &s.kind)
+        {
+            Some(SensorKind::Orthographic { .. }) => {
+                &["orthographic", "principal_plane", "zenith_sweep"]
+            }
+            Some(SensorKind::Perspective { .. }) => &["perspective"],
+            Some(SensorKind::Fisheye { .. }) => &["fisheye"],
+            Some(SensorKind::Brf { .. }) => &["brf"],
+            None => &[],
+        };
+        let block = kinds
+            .iter()
+            .map(|k| format!("{base}.{k}"))
+            .find(|k| self.spans.contains(k));
+        for key in field_keys(field) {
+            for parent in block.iter().chain(std::iter::once(&base)) {
+                let p = format!("{parent}.{key}");
+                if self.spans.contains(&p) {
+                    return p;
+                }
+            }
+        }
+        block.unwrap_or(base)
     }
 }

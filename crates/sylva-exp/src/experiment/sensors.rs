@@ -53,7 +53,7 @@ fn angles(d: DVec3) -> (f64, f64) {
 
 /// A label for a direction: `vz30_va120` (decimals only where needed).
 fn direction_label(zenith: f64, azimuth: f64) -> String {
-    let n = |x: f64| crate::output::csv_number((x * 1e4).round() / 1e4);
+    let n = |x: f64| crate::summary::csv_number((x * 1e4).round() / 1e4);
     format!("vz{}_va{}", n(zenith), n(azimuth))
 }
 
