@@ -1,13 +1,14 @@
-//! Interrupted runs: `sylva run` killed with SIGKILL at seeded-random moments leaves only
-//! complete files (or none) in its output folder, and at most the hidden temporaries of the
-//! atomic-write scheme (`.sylva-*.tmp`, see `sylva_exp::atomic`), which the next run deletes;
-//! a rerun then succeeds and writes the same bytes as an uninterrupted run.
+//! Interrupted runs: `sylva run` killed with SIGKILL at seeded-random moments leaves its output
+//! folder as one whole run or absent, never a part of one (issue 18: the run is written into a
+//! hidden staging folder beside it and swapped in, `sylva_atomic::RunFolder`); the staging
+//! folder a kill leaves is removed by the next run, which then succeeds and writes the same
+//! bytes as an uninterrupted run.
 //!
 //! Half of the kills fall at uniform moments over a whole run (mostly while rendering); the
-//! other half a seeded random delay after the first output file appears, so that they land
-//! while files are being written. Kills alternate between a fresh output folder (which must
-//! then hold a complete run or a prefix of one) and a folder reused across kills (which
-//! accumulates leftovers for the next run to clean up).
+//! other half a seeded random delay after the first output file appears in the staging folder,
+//! so that they land while files are being written. Kills alternate between a fresh output
+//! folder (absent or whole afterwards) and a folder reused across kills (which holds an earlier
+//! whole run, so it must still hold one, whole, after every kill).
 
 mod util;
 
@@ -120,15 +121,27 @@ fn names(dir: &Path) -> Vec<String> {
     }
 }
 
-/// Checks that every file in `dir` is complete; returns the completed outputs (temporaries
-/// excluded). `fresh`: the folder saw only this one run, so a `run.json` means all its files.
-fn check_folder(dir: &Path, fresh: bool, when: &str) -> Vec<String> {
+/// Whether a staging folder beside `out` (`.NAME.sylva-new-*`) holds a file yet.
+fn staging_has_files(out: &Path) -> bool {
+    let prefix = format!(
+        ".{}.sylva-new-",
+        out.file_name().expect("name").to_string_lossy()
+    );
+    names(out.parent().expect("parent"))
+        .iter()
+        .filter(|n| n.starts_with(&prefix))
+        .any(|n| !names(&out.parent().expect("parent").join(n)).is_empty())
+}
+
+/// Checks that `dir` is absent or one whole run: every output decodes, `run.json` is there with
+/// every file it implies, and nothing else (no temporary, no foreign file). Returns the names.
+fn check_folder(dir: &Path, when: &str) -> Vec<String> {
     let mut done = Vec::new();
     for name in names(dir) {
         let path = dir.join(&name);
         let fail = |why: String| -> ! { panic!("{when}: {}: {why}", path.display()) };
         if is_temporary(&name) {
-            continue;
+            fail("a temporary inside the output folder: the run was not swapped in whole".into());
         }
         if name.ends_with(".exr") {
             if let Err(e) = exr::prelude::read_all_data_from_file(&path) {
@@ -155,7 +168,7 @@ fn check_folder(dir: &Path, fresh: bool, when: &str) -> Vec<String> {
             let mut lines = text.lines();
             assert_eq!(
                 lines.next(),
-                Some("sensor,view_zenith,view_azimuth,band,quantity,value,stderr"),
+                Some(sylva_exp::summary::SUMMARY_COLUMNS.join(",").as_str()),
                 "{when}: summary.csv header"
             );
             let mut rows = 0;
@@ -172,32 +185,33 @@ fn check_folder(dir: &Path, fresh: bool, when: &str) -> Vec<String> {
         } else if name == "run.json" {
             let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&path).expect("read"))
                 .unwrap_or_else(|e| fail(format!("an incomplete run.json: {e}")));
-            if fresh {
-                for f in [
-                    "summary.csv",
-                    "nadir.exr",
-                    "nadir.png",
-                    "nadir.tif",
-                    "pp_vz+00.exr",
-                    "pp_vz-40.exr",
-                    "pp_vz+40.exr",
-                    "pp_vz+00.tif",
-                    "pp_vz-40.tif",
-                    "pp_vz+40.tif",
-                ] {
-                    assert!(
-                        dir.join(f).is_file(),
-                        "{when}: run.json is there but {f} is not: {v}"
-                    );
-                }
+            for f in [
+                "summary.csv",
+                "nadir.exr",
+                "nadir.png",
+                "nadir.tif",
+                "pp_vz+00.exr",
+                "pp_vz-40.exr",
+                "pp_vz+40.exr",
+                "pp_vz+00.tif",
+                "pp_vz-40.tif",
+                "pp_vz+40.tif",
+            ] {
+                assert!(
+                    dir.join(f).is_file(),
+                    "{when}: run.json is there but {f} is not: {v}"
+                );
             }
         } else {
-            fail(
-                "an unexpected file (not an output of the run, not a `.sylva-*.tmp` temporary)"
-                    .into(),
-            );
+            fail("an unexpected file (not an output of the run)".into());
         }
         done.push(name);
+    }
+    if !done.is_empty() {
+        assert!(
+            done.iter().any(|n| n == "run.json"),
+            "{when}: outputs without run.json: a part of a run {done:?}"
+        );
     }
     done
 }
@@ -231,9 +245,10 @@ fn killed_runs_leave_only_complete_files_and_a_rerun_succeeds() {
         "the reference run wrote {:?}",
         reference_files.keys()
     );
-    assert!(check_folder(&reference, true, "reference").contains(&"run.json".to_string()));
+    assert!(check_folder(&reference, "reference").contains(&"run.json".to_string()));
 
     let reused: PathBuf = tmp.path().join("reused");
+    finish(start(&exp, &reused), "the reused folder's first run");
     let mut rng = Rng(SEED);
     let mut stats = BTreeMap::<&str, usize>::new();
     for k in 0..KILLS {
@@ -247,11 +262,10 @@ fn killed_runs_leave_only_complete_files_and_a_rerun_succeeds() {
         let mut child = start(&exp, &out);
         let started = Instant::now();
         let (label, deadline) = if when_writing {
-            // Wait for the first file (a temporary) to appear, then up to 25 ms more (writing all files takes tens of ms).
+            // Wait for the first file to appear in the staging folder, then up to 25 ms more
+            // (writing all files takes tens of ms).
             let limit = full * 3 + Duration::from_secs(5);
-            while names(&out)
-                .iter()
-                .all(|n| !is_temporary(n) && !n.ends_with(".exr"))
+            while !staging_has_files(&out)
                 && started.elapsed() < limit
                 && child.try_wait().expect("wait").is_none()
             {
@@ -275,30 +289,32 @@ fn killed_runs_leave_only_complete_files_and_a_rerun_succeeds() {
             deadline.as_secs_f64(),
             out.display()
         );
-        let done = check_folder(&out, fresh, &when);
-        let temps = names(&out).iter().filter(|n| is_temporary(n)).count();
+        let done = check_folder(&out, &when);
+        if !fresh {
+            assert!(
+                !done.is_empty(),
+                "{when}: the reused folder lost its earlier run"
+            );
+        }
         *stats
             .entry(if finished_first {
                 "finished before the kill"
             } else if done.is_empty() {
                 "left no output"
-            } else if done.iter().any(|n| n == "run.json") {
-                "left a complete run"
             } else {
-                "left some outputs"
+                "left a whole run"
             })
             .or_default() += 1;
-        if temps > 0 {
-            *stats.entry("left a temporary").or_default() += 1;
+        if staging_has_files(&out) {
+            *stats.entry("left a staging folder").or_default() += 1;
         }
-        // Every complete file of a fresh folder is the reference's, byte for byte.
-        if fresh {
-            for (n, bytes) in contents(&out) {
-                assert!(
-                    reference_files.get(&n) == Some(&bytes),
-                    "{when}: {n} differs from the uninterrupted run's"
-                );
-            }
+        // A whole run is the reference's, byte for byte.
+        if !done.is_empty() {
+            assert_eq!(
+                contents(&out),
+                reference_files,
+                "{when}: the folder's files differ from the uninterrupted run's"
+            );
         }
     }
     eprintln!(
@@ -306,15 +322,15 @@ fn killed_runs_leave_only_complete_files_and_a_rerun_succeeds() {
         full.as_secs_f64()
     );
 
-    // The rerun into the reused folder completes, removes leftover temporaries and writes the
-    // reference's bytes.
+    // The rerun into the reused folder completes, removes the staging folders that kills left
+    // beside it and writes the reference's bytes.
     finish(start(&exp, &reused), "rerun");
-    let left: Vec<String> = names(&reused)
+    let left: Vec<String> = names(tmp.path())
         .into_iter()
-        .filter(|n| is_temporary(n))
+        .filter(|n| n.starts_with(".reused.sylva-new-") || n.starts_with(".reused.sylva-old-"))
         .collect();
-    assert!(left.is_empty(), "the rerun left temporaries: {left:?}");
-    check_folder(&reused, true, "rerun");
+    assert!(left.is_empty(), "the rerun left staging folders: {left:?}");
+    check_folder(&reused, "rerun");
     assert_eq!(
         contents(&reused),
         reference_files,
@@ -324,7 +340,7 @@ fn killed_runs_leave_only_complete_files_and_a_rerun_succeeds() {
 }
 
 #[test]
-fn the_next_run_deletes_a_stale_temporary_and_keeps_other_files() {
+fn the_next_run_deletes_a_stale_temporary_and_never_replaces_a_folder_of_other_files() {
     let tmp = tempfile::tempdir().expect("tempdir");
     let exp = tmp.path().join("interrupt.yaml");
     // One tiny sensor: this test is about the folder, not the image.
@@ -332,16 +348,87 @@ fn the_next_run_deletes_a_stale_temporary_and_keeps_other_files() {
         .replace("resolution: 0.1}", "resolution: 1}")
         .replace("    resolution: 0.2\n", "    resolution: 2\n");
     std::fs::write(&exp, small).expect("write");
+    // A folder that holds only a temporary of an interrupted write: a run's, replaced whole.
     let out = tmp.path().join("out");
     std::fs::create_dir_all(&out).expect("mkdir");
     let stale = out.join(format!("{TEMP_PREFIX}killed{TEMP_SUFFIX}"));
     std::fs::write(&stale, b"half an EXR").expect("write");
-    let user = out.join("notes.tmp");
-    std::fs::write(&user, b"the user's own file").expect("write");
     finish(start(&exp, &out), "run");
     assert!(!stale.exists(), "the stale temporary survived the next run");
+    assert!(out.join("run.json").is_file());
+    // A folder of the user's own files is refused before any work, and left as it was.
+    let mine = tmp.path().join("mine");
+    std::fs::create_dir_all(&mine).expect("mkdir");
+    let user = mine.join("notes.tmp");
+    std::fs::write(&user, b"the user's own file").expect("write");
+    let child = start(&exp, &mine);
+    let out = child.wait_with_output().expect("wait");
+    let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        user.exists(),
-        "the run deleted a file that is not its temporary"
+        !out.status.success(),
+        "a run replaced a folder of other files"
     );
+    assert!(
+        err.contains("not a Sylva run") && err.contains("notes.tmp"),
+        "{err}"
+    );
+    assert_eq!(names(&mine), ["notes.tmp"]);
+}
+
+#[test]
+fn a_folder_holds_one_run_one_writer_at_a_time_and_a_path_is_checked_before_any_work() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let small = EXPERIMENT
+        .replace("resolution: 0.1}", "resolution: 1}")
+        .replace("    resolution: 0.2\n", "    resolution: 2\n");
+    let exp = tmp.path().join("interrupt.yaml");
+    std::fs::write(&exp, &small).expect("write");
+    let out = tmp.path().join("out");
+    finish(start(&exp, &out), "first run");
+    assert!(out.join("pp_vz+40.exr").is_file());
+    // The same folder without the sweep sensor: its files leave with the old run.
+    let nadir_only = small[..small.find("  pp:").expect("the sweep sensor")].to_string()
+        + &small[small.find("output:").unwrap_or(small.len())..];
+    let exp2 = tmp.path().join("nadir-only.yaml");
+    std::fs::write(&exp2, nadir_only).expect("write");
+    finish(start(&exp2, &out), "second run");
+    let left: Vec<String> = names(&out)
+        .into_iter()
+        .filter(|n| n.starts_with("pp_"))
+        .collect();
+    assert!(left.is_empty(), "a removed sensor's files stayed: {left:?}");
+    assert!(out.join("nadir.exr").is_file() && out.join("run.json").is_file());
+
+    // While another writer holds the folder, a run is refused at once and changes nothing.
+    let before = contents(&out);
+    let lock = sylva_exp::lock_output(&out).expect("lock");
+    let refused = start(&exp, &out).wait_with_output().expect("wait");
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success(), "two writers in one folder");
+    assert!(
+        err.contains("another Sylva run") && err.contains("pid "),
+        "{err}"
+    );
+    drop(lock);
+    assert_eq!(contents(&out), before);
+
+    // An output path that is a file, or lies under one, is refused before the scene is built.
+    let file = tmp.path().join("a-file");
+    std::fs::write(&file, b"x").expect("write");
+    for (path, what) in [
+        (file.clone(), "exists as a file"),
+        (file.join("sub"), "is a file"),
+    ] {
+        let r = start(&exp, &path).wait_with_output().expect("wait");
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(
+            !r.status.success() && err.contains(what),
+            "{}: {err}",
+            path.display()
+        );
+        assert!(
+            !err.contains("rendering"),
+            "refused only after the render: {err}"
+        );
+    }
 }

@@ -5,7 +5,7 @@ use crate::error::{Error, Result};
 use std::io::Write;
 use std::path::Path;
 
-pub use sylva_atomic::{TEMP_PREFIX, TEMP_SUFFIX};
+pub use sylva_atomic::{RunFolder, TEMP_PREFIX, TEMP_SUFFIX};
 
 /// Writes `bytes` to `path` atomically ([`sylva_atomic::write_atomic`]).
 ///
@@ -60,4 +60,14 @@ mod tests {
         });
         assert!(matches!(r, Err(Error::Io { path, .. }) if path == dir.path().join("a")));
     }
+}
+
+/// Checks output folder `dir` and locks it for one run ([`RunFolder::lock`]): call it before
+/// the scene is built, so that a path that cannot hold the run, or a folder another run is
+/// writing, is refused before any work.
+///
+/// # Errors
+/// [`Error::Folder`] saying what is wrong.
+pub fn lock_output(dir: &Path) -> Result<RunFolder> {
+    Ok(RunFolder::lock(dir)?)
 }

@@ -82,6 +82,10 @@ pub enum Error {
     /// The renderer failed or refused the spec.
     #[error("render: {0}")]
     Render(#[from] sylva_render::Error),
+    /// The output folder cannot hold this run (a file, under a file, too long, foreign files,
+    /// another writer holds it, not writable).
+    #[error("{0}")]
+    Folder(#[from] sylva_atomic::FolderError),
     /// An output could not be encoded.
     #[error("{}: {message}", path.display())]
     Output {

@@ -30,6 +30,7 @@ pub mod span;
 pub mod suggest;
 pub mod summary;
 
+pub use atomic::lock_output;
 pub use atomic::write_atomic;
 pub use error::{Diagnostic, Diagnostics, Error, Result};
 pub use experiment::{
@@ -38,9 +39,12 @@ pub use experiment::{
 };
 pub use limits::{Limits, LimitsDef};
 pub use metadata::{RunInfo, RunMetadata};
-pub use output::{write_outputs, OutputReport};
+pub use output::{write_outputs, write_outputs_to, OutputReport};
 pub use results::{BandResult, Channel, RunResult, SensorResult, SensorTable, ViewResult};
-pub use run::{execute, render_scene, run, ExecuteOptions, RunOptions, RunReport};
+pub use run::{
+    execute, output_dir, render_scene, render_scene_into, run, ExecuteOptions, RunOptions,
+    RunReport,
+};
 pub use summary::{
     anisotropy_rows, band_mean_value, summary_rows, Quantity, SummaryRow, SUMMARY_COLUMNS,
 };

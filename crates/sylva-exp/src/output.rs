@@ -7,7 +7,7 @@
 //! a complete run. Every file but `run.json` (which holds timings) is a pure function of the
 //! experiment and the render, byte for byte.
 
-use crate::atomic::{remove_stale_temporaries, write_atomic};
+use crate::atomic::{write_atomic, RunFolder};
 use crate::error::{Error, Result};
 use crate::georef::CameraPose;
 use crate::geotiff::{encode_geotiff, EncodedGeoTiff, GeoBand};
@@ -396,21 +396,33 @@ fn write_run_json(result: &RunResult, started: std::time::Instant, path: &Path) 
     write_atomic(path, json.as_bytes())
 }
 
-/// Writes every output of `result` into `out_dir` (created if needed): per view `STEM.exr`
-/// and `STEM.png` (plus `STEM.BAND.png` per thermal band; `STEM.tif` for orthographic views
-/// unless the experiment's `geotiff` is off), per sensor its table, `summary.csv`, and
-/// `run.json` last.
+/// Writes every output of `result` as the run in folder `out_dir` (created if needed; an
+/// earlier run there is replaced as a whole): per view `STEM.exr` and `STEM.png` (plus
+/// `STEM.BAND.png` per thermal band; `STEM.tif` for orthographic views unless the
+/// experiment's `geotiff` is off), per sensor its table, `summary.csv`, and `run.json` last.
+/// Locks the folder first ([`crate::atomic::lock_output`]), then as [`write_outputs_to`].
+///
+/// # Errors
+/// [`Error::Folder`] when the folder cannot hold the run; as [`write_outputs_to`].
+pub fn write_outputs(result: &RunResult, out_dir: &Path) -> Result<OutputReport> {
+    write_outputs_to(result, crate::atomic::lock_output(out_dir)?)
+}
+
+/// Writes every output of `result` into the staging folder of `folder` and swaps it into
+/// place ([`RunFolder::commit`]): the destination holds the old run until the new one is
+/// complete, then the new one, whole; files of the old run that this one does not write
+/// (sensors it no longer has) go with it.
 ///
 /// # Errors
 /// [`Error::Output`] when an image cannot be encoded; [`Error::Io`] when a file cannot be
-/// written.
-pub fn write_outputs(result: &RunResult, out_dir: &Path) -> Result<OutputReport> {
+/// written; [`Error::Folder`] when the swap fails (the old run then stays).
+pub fn write_outputs_to(result: &RunResult, mut folder: RunFolder) -> Result<OutputReport> {
     let started = std::time::Instant::now();
-    std::fs::create_dir_all(out_dir).map_err(|source| Error::Io {
-        path: out_dir.to_path_buf(),
-        source,
-    })?;
-    let removed_temporaries = remove_stale_temporaries(out_dir)?;
+    let dest = folder.dest().to_path_buf();
+    // The old run's temporaries (an interrupted write) leave with it.
+    let removed_temporaries = count_temporaries(&dest);
+    let out_dir = folder.staging()?.to_path_buf();
+    let out_dir = out_dir.as_path();
     let mut files = Vec::new();
     for sensor in &result.sensors {
         files.extend(write_view_files(result, sensor, out_dir)?);
@@ -423,15 +435,30 @@ pub fn write_outputs(result: &RunResult, out_dir: &Path) -> Result<OutputReport>
     let csv_path = out_dir.join("summary.csv");
     write_atomic(&csv_path, summary_csv(&result.summary).as_bytes())?;
     files.push(csv_path);
-    let json_path = out_dir.join("run.json");
+    let json_path = out_dir.join(sylva_atomic::RUN_MARKER);
     write_run_json(result, started, &json_path)?;
     files.push(json_path);
+    folder.commit()?;
+    let files = files
+        .iter()
+        .map(|f| dest.join(f.strip_prefix(out_dir).unwrap_or(f)))
+        .collect();
     Ok(OutputReport {
-        out_dir: out_dir.to_path_buf(),
+        out_dir: dest,
         files,
         summary: result.summary.clone(),
         nodata: result.metadata.nodata_pixels,
         removed_temporaries,
+    })
+}
+
+/// Temporary files of an interrupted write in `dir` (none if it does not exist).
+fn count_temporaries(dir: &Path) -> usize {
+    std::fs::read_dir(dir).map_or(0, |entries| {
+        entries
+            .flatten()
+            .filter(|e| sylva_atomic::is_temporary(&e.file_name().to_string_lossy()))
+            .count()
     })
 }
 

@@ -1,13 +1,15 @@
 //! The run API: [`execute`] renders an experiment's scene with the renderer it is given and
 //! returns the [`RunResult`] in memory (no files); [`render_scene`] and [`run`] (generate
-//! first) also write it ([`crate::write_outputs`]). The CLI, `sylva sweep` and the Python
+//! first) also write it ([`crate::write_outputs`]), into an output folder locked for the run
+//! and swapped in whole ([`RunFolder`]). The CLI, `sylva sweep` and the Python
 //! package all go through it. It never chooses a backend: the caller passes one in.
 
+use crate::atomic::{lock_output, RunFolder};
 use crate::error::Result;
 use crate::experiment::Experiment;
 use crate::georef::SceneFrame;
 use crate::metadata::RunInfo;
-use crate::output::{write_outputs, OutputReport};
+use crate::output::{write_outputs_to, OutputReport};
 use crate::results::RunResult;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -89,15 +91,36 @@ pub fn execute(
 }
 
 /// Renders `scene` for `exp` with `renderer` ([`execute`]) and writes the outputs into
-/// `opts.output` (or the experiment's `output`).
+/// `opts.output` (or the experiment's `output`), which is locked before the render.
 ///
 /// # Errors
-/// As [`execute`] and [`write_outputs`].
+/// As [`crate::atomic::lock_output`], [`execute`] and [`write_outputs`].
 pub fn render_scene(
     exp: &Experiment,
     scene: &Scene,
     renderer: &mut dyn Renderer,
     opts: &RunOptions<'_>,
+) -> Result<RunReport> {
+    let folder = lock_output(&output_dir(exp, opts))?;
+    render_scene_into(exp, scene, renderer, opts, folder)
+}
+
+/// The output folder of a run: `opts.output`, or the experiment's `output`.
+pub fn output_dir(exp: &Experiment, opts: &RunOptions<'_>) -> PathBuf {
+    opts.output.clone().unwrap_or_else(|| exp.output.clone())
+}
+
+/// As [`render_scene`] into `folder`, an output folder the caller locked earlier
+/// ([`crate::atomic::lock_output`], e.g. before building the scene).
+///
+/// # Errors
+/// As [`execute`] and [`write_outputs_to`].
+pub fn render_scene_into(
+    exp: &Experiment,
+    scene: &Scene,
+    renderer: &mut dyn Renderer,
+    opts: &RunOptions<'_>,
+    folder: RunFolder,
 ) -> Result<RunReport> {
     let exec = ExecuteOptions {
         spp: opts.spp,
@@ -105,8 +128,7 @@ pub fn render_scene(
         info: opts.info.clone(),
     };
     let result = execute(exp, scene, renderer, &exec)?;
-    let out_dir = opts.output.clone().unwrap_or_else(|| exp.output.clone());
-    let outputs = write_outputs(&result, &out_dir)?;
+    let outputs = write_outputs_to(&result, folder)?;
     Ok(RunReport {
         scene_stats: scene.stats(),
         scene_hash: result.metadata.scene_hash,
@@ -114,16 +136,18 @@ pub fn render_scene(
     })
 }
 
-/// Generates the experiment's scene, renders it with `renderer` and writes the outputs.
+/// Generates the experiment's scene, renders it with `renderer` and writes the outputs. The
+/// output folder is checked and locked first, before any work.
 ///
 /// # Errors
-/// As [`Experiment::build_scene`] and [`render_scene`].
+/// As [`crate::atomic::lock_output`], [`Experiment::build_scene`] and [`render_scene`].
 pub fn run(
     exp: &Experiment,
     renderer: &mut dyn Renderer,
     opts: &RunOptions<'_>,
 ) -> Result<RunReport> {
     exp.check_spp_override(opts.spp)?;
+    let folder = lock_output(&output_dir(exp, opts))?;
     let t = Instant::now();
     let scene = exp.build_scene()?;
     let mut info = opts.info.clone();
@@ -134,5 +158,5 @@ pub fn run(
         progress: opts.progress,
         info,
     };
-    render_scene(exp, &scene, renderer, &opts)
+    render_scene_into(exp, &scene, renderer, &opts, folder)
 }

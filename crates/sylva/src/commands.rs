@@ -207,6 +207,10 @@ fn run(
         seconds: t.duration_since(started).as_secs_f64(),
     };
     let exp = load(path)?;
+    // The output folder is checked and locked before any work (issue 18: a path that cannot
+    // hold the run, or a folder another run is writing, is refused now, not after the render).
+    let out_dir = args.output.clone().unwrap_or_else(|| exp.output.clone());
+    let folder = sylva_exp::lock_output(&out_dir).map_err(|e| anyhow::anyhow!("{e}"))?;
     let mut info = RunInfo {
         timings: vec![
             process_start,
@@ -267,9 +271,10 @@ fn run(
         progress: &progress,
         info,
     };
-    let report: RunReport = sylva_exp::render_scene(&exp, &scene, chosen.renderer.as_mut(), &opts)
-        .map_err(|e| anyhow::anyhow!("{e}"))
-        .with_context(|| format!("rendering {}", exp.name))?;
+    let report: RunReport =
+        sylva_exp::render_scene_into(&exp, &scene, chosen.renderer.as_mut(), &opts, folder)
+            .map_err(|e| anyhow::anyhow!("{e}"))
+            .with_context(|| format!("rendering {}", exp.name))?;
     println!(
         "rendered {} on {} ({}) into {}",
         exp.name,

@@ -177,6 +177,24 @@ impl Validator<'_> {
                 self.err("name", "must not be empty");
                 String::new()
             }
+            // The name is the default output folder `out/NAME` and goes into file names: one
+            // plain path component, never one that leaves `out/`.
+            Some(n)
+                if n.contains(['/', '\\', '\0'])
+                    || n == "."
+                    || n == ".."
+                    || n.chars().any(char::is_control) =>
+            {
+                self.err(
+                    "name",
+                    format!(
+                        "`{}` cannot be a folder name (the default output is `out/NAME`): no \
+                         `/`, `\\`, control characters, `.` or `..`",
+                        n.escape_debug()
+                    ),
+                );
+                String::new()
+            }
             Some(n) => n.clone(),
             None => self
                 .file
