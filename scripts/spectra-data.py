@@ -53,7 +53,9 @@ def srf(sensor, prefix, names):
         # end lies up to half a step from the last sample.
         assert abs((end - start) / 0.0025 + 1 - n) < 0.5, (attr, start, end, n)
         for i, v in enumerate(values):
-            rows.append((band, round((start + i * 0.0025) * 1000.0, 2), float(v)))
+            # The OLI tables carry a few negative noise values (B3 at 512 nm: -4.6e-05, B4 at
+            # 625 nm: -3.4e-04): a response is not negative, so they become 0.
+            rows.append((band, round((start + i * 0.0025) * 1000.0, 2), max(float(v), 0.0)))
     write(OUT / "srf" / f"{sensor}.csv", "band,wavelength_nm,response", rows,
           ["{}", "{:.1f}", "{:.6g}"])
 

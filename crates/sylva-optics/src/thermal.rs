@@ -2,8 +2,12 @@
 //!
 //! Radiance is spectral radiance averaged over the band, in W m⁻² sr⁻¹ µm⁻¹:
 //! L(T) = (1/(λ2 − λ1)) ∫ B_λ(λ, T) dλ. The integral uses composite Gauss–Legendre quadrature in
-//! `f64` (relative error below 1e-12 for bands of the thermal infrared). [`PlanckTable`] tabulates
-//! L and dL/dT so that per-pixel inversion is a cubic Hermite solve, accurate to far below 1e-4 K.
+//! `f64` (relative error below 1e-12 for bands of the thermal infrared). A band with a tabulated
+//! spectral response r weights by it instead: L(T) = ∫ r B_λ dλ / ∫ r dλ
+//! ([`response_radiance`]). [`PlanckTable`] tabulates L and dL/dT so that per-pixel inversion is
+//! a cubic Hermite solve, accurate to far below 1e-4 K.
+
+use crate::spectrum::{Response, GL_NODES, GL_WEIGHTS};
 
 /// First radiation constant for radiance, 2hc² (W m² sr⁻¹).
 pub const C1: f64 = 2.0 * 6.626_070_15e-34 * 299_792_458.0 * 299_792_458.0;
@@ -26,20 +30,8 @@ pub fn planck_dt(lambda_um: f64, t_k: f64) -> f64 {
     C1 / l.powi(5) * 1e-6 * (x / t_k) * (em1 + 1.0) / (em1 * em1)
 }
 
-const GL_NODES: [f64; 4] = [
-    -0.861_136_311_594_052_6,
-    -0.339_981_043_584_856_3,
-    0.339_981_043_584_856_3,
-    0.861_136_311_594_052_6,
-];
-const GL_WEIGHTS: [f64; 4] = [
-    0.347_854_845_137_453_9,
-    0.652_145_154_862_546_1,
-    0.652_145_154_862_546_1,
-    0.347_854_845_137_453_9,
-];
-
-fn band_mean_of(range_um: [f64; 2], f: impl Fn(f64) -> f64) -> f64 {
+/// The mean of `f(λ_µm)` over the box [λ1, λ2] (µm): composite 4-point Gauss–Legendre.
+pub(crate) fn band_mean_of(range_um: [f64; 2], f: impl Fn(f64) -> f64) -> f64 {
     let [a, b] = range_um;
     let n = 256;
     let h = (b - a) / n as f64;
@@ -63,22 +55,39 @@ pub fn band_radiance_dt(range_um: [f64; 2], t_k: f64) -> f64 {
     band_mean_of(range_um, |l| planck_dt(l, t_k))
 }
 
-/// The temperature whose band radiance is `radiance`, by bisection on the exact integral
-/// (slow; [`PlanckTable::temperature`] is the per-pixel path). NaN for non-positive radiance.
-pub fn band_temperature_exact(range_um: [f64; 2], radiance: f64) -> f64 {
+/// Response-weighted band radiance ∫ r B_λ dλ / ∫ r dλ at `t_k`, W m⁻² sr⁻¹ µm⁻¹; a box
+/// response gives exactly [`band_radiance`].
+pub fn response_radiance(response: &Response, t_k: f64) -> f64 {
+    response.mean_of(|l| planck(l, t_k))
+}
+
+/// d([`response_radiance`])/dT, W m⁻² sr⁻¹ µm⁻¹ K⁻¹.
+pub fn response_radiance_dt(response: &Response, t_k: f64) -> f64 {
+    response.mean_of(|l| planck_dt(l, t_k))
+}
+
+/// The temperature whose response-weighted band radiance is `radiance` (bisection on the
+/// exact integral); NaN for non-positive radiance.
+pub fn response_temperature_exact(response: &Response, radiance: f64) -> f64 {
     if radiance.is_nan() || radiance <= 0.0 {
         return f64::NAN;
     }
     let (mut lo, mut hi) = (1.0f64, 20_000.0f64);
     for _ in 0..80 {
         let mid = 0.5 * (lo + hi);
-        if band_radiance(range_um, mid) < radiance {
+        if response_radiance(response, mid) < radiance {
             lo = mid;
         } else {
             hi = mid;
         }
     }
     0.5 * (lo + hi)
+}
+
+/// The temperature whose band radiance is `radiance`, by bisection on the exact integral
+/// (slow; [`PlanckTable::temperature`] is the per-pixel path). NaN for non-positive radiance.
+pub fn band_temperature_exact(range_um: [f64; 2], radiance: f64) -> f64 {
+    response_temperature_exact(&Response::Box { range_um }, radiance)
 }
 
 /// Brightness temperature by the band-centre approximation the peer models use: Planck inverted
@@ -92,7 +101,7 @@ pub fn band_centre_temperature(range_um: [f64; 2], radiance: f64) -> f64 {
 /// Band radiance and its derivative tabulated on a uniform temperature grid, for fast inversion.
 #[derive(Clone, Debug)]
 pub struct PlanckTable {
-    range_um: [f64; 2],
+    response: Response,
     t0: f64,
     dt: f64,
     l: Vec<f64>,
@@ -107,26 +116,39 @@ impl PlanckTable {
 
     /// Tabulates the band `range_um` (µm) from 150 K to 450 K every 0.5 K.
     pub fn new(range_um: [f64; 2]) -> Self {
+        Self::for_response(Response::Box { range_um })
+    }
+
+    /// Tabulates the response-weighted band radiance of `response` from 150 K to 450 K every
+    /// 0.5 K (a box response is [`PlanckTable::new`]).
+    pub fn for_response(response: Response) -> Self {
         let dt = 0.5;
         let n = ((Self::T_MAX - Self::T_MIN) / dt) as usize + 1;
         let t = |i: usize| Self::T_MIN + i as f64 * dt;
         PlanckTable {
-            range_um,
             t0: Self::T_MIN,
             dt,
-            l: (0..n).map(|i| band_radiance(range_um, t(i))).collect(),
-            dl: (0..n).map(|i| band_radiance_dt(range_um, t(i))).collect(),
+            l: (0..n).map(|i| response_radiance(&response, t(i))).collect(),
+            dl: (0..n)
+                .map(|i| response_radiance_dt(&response, t(i)))
+                .collect(),
+            response,
         }
     }
 
-    /// The band this table is for (µm).
+    /// The band this table is for (µm): the box, or the support of the response.
     pub fn range_um(&self) -> [f64; 2] {
-        self.range_um
+        self.response.support_um()
+    }
+
+    /// The band's response.
+    pub fn response(&self) -> &Response {
+        &self.response
     }
 
     /// Band radiance at `t_k` (exact integral; cheap enough for per-material constants).
     pub fn radiance(&self, t_k: f64) -> f64 {
-        band_radiance(self.range_um, t_k)
+        response_radiance(&self.response, t_k)
     }
 
     /// Brightness temperature of `radiance` (K), to better than 1e-6 K inside the table; NaN for
@@ -137,7 +159,7 @@ impl PlanckTable {
         }
         let last = self.l.len() - 1;
         if radiance < self.l[0] || radiance > self.l[last] {
-            return band_temperature_exact(self.range_um, radiance);
+            return response_temperature_exact(&self.response, radiance);
         }
         // The first node whose radiance is ≥ the target; the root lies in [i − 1, i].
         let i = self.l.partition_point(|&v| v < radiance).clamp(1, last);
@@ -183,7 +205,7 @@ impl PlanckTable {
     pub fn radiance_dt(&self, t_k: f64) -> f64 {
         let last = self.dl.len() - 1;
         if !(Self::T_MIN..=Self::T_MAX).contains(&t_k) {
-            return band_radiance_dt(self.range_um, t_k);
+            return response_radiance_dt(&self.response, t_k);
         }
         let x = (t_k - self.t0) / self.dt;
         let i = (x.floor() as usize).min(last - 1);
@@ -251,6 +273,56 @@ mod tests {
             rows += 1;
         }
         assert!(rows >= 10, "the table has its rows");
+    }
+
+    #[test]
+    fn a_flat_response_table_is_the_box_band() {
+        use crate::spectrum::{Bounds, Spectrum};
+        // A response of 1 on 8–14 µm with 1 nm steps is the box: the same band radiance.
+        let nm: Vec<f64> = (8000..=14000).map(f64::from).collect();
+        let r = Response::Table(
+            Spectrum::new(nm.clone(), vec![1.0; nm.len()], Bounds::NonNegative).unwrap(),
+        );
+        for t in [250.0, 300.0, 340.0] {
+            let a = response_radiance(&r, t);
+            let b = band_radiance([8.0, 14.0], t);
+            assert!((a / b - 1.0).abs() < 1e-12, "{t}: {a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn a_triangle_response_weights_planck_and_inverts() {
+        use crate::spectrum::{Bounds, Spectrum};
+        // Triangle 10–11–12 µm: the weighted mean of B_λ, against a fine midpoint sum.
+        let r = Response::Table(
+            Spectrum::new(
+                vec![10_000.0, 11_000.0, 12_000.0],
+                vec![0.0, 1.0, 0.0],
+                Bounds::NonNegative,
+            )
+            .unwrap(),
+        );
+        let t = 300.0;
+        let n = 200_000;
+        let (mut num, mut den) = (0.0, 0.0);
+        for i in 0..n {
+            let l = 10.0 + (i as f64 + 0.5) * 2.0 / n as f64;
+            let w = 1.0 - (l - 11.0).abs();
+            num += w * planck(l, t);
+            den += w;
+        }
+        let exact = num / den;
+        let got = response_radiance(&r, t);
+        assert!((got / exact - 1.0).abs() < 1e-9, "{got} vs {exact}");
+        // Not the box mean over 10–12 µm.
+        assert!((got / band_radiance([10.0, 12.0], t) - 1.0).abs() > 1e-4);
+        let table = PlanckTable::for_response(r);
+        assert_eq!(table.range_um(), [10.0, 12.0]);
+        let back = table.temperature(got);
+        assert!((back - t).abs() < 1e-6, "{back}");
+        assert!(
+            (table.radiance_dt(t) / response_radiance_dt(table.response(), t) - 1.0).abs() < 1e-4
+        );
     }
 
     #[test]
