@@ -70,6 +70,8 @@ pub struct Experiment {
     pub bands: Vec<Band>,
     /// Per band: report the band-centre brightness temperature too (thermal bands only).
     pub band_centre: Vec<bool>,
+    /// The bands' responses and the sources of spectral optics (for `run.json`).
+    pub spectral: crate::spectral::Spectral,
     /// The sun.
     pub sun: Sun,
     /// Sensors in file order, principal-plane sweeps expanded into views.
@@ -534,9 +536,19 @@ impl Validator<'_> {
         };
         let tile_ok = ok_x && ok_y;
 
-        // Bands.
-        let (bands, band_centre) = self.bands(&src);
-        let band_names: Vec<&str> = src.bands.iter().map(|(n, _)| n.as_str()).collect();
+        // Bands (a sensor block expanded) and the solar spectrum of band averages.
+        let expanded = self.expand_bands(&src.bands);
+        let (solar, solar_source) = self.solar(src.illumination.solar_spectrum.as_ref());
+        let (bands, band_centre) = self.bands(&src, &expanded);
+        let band_names: Vec<&str> = expanded.iter().map(|b| b.name.as_str()).collect();
+        let mut spectral = crate::spectral::Spectral {
+            bands: expanded
+                .iter()
+                .map(|b| (b.name.clone(), b.response.clone(), b.source.clone()))
+                .collect(),
+            solar: solar_source,
+            materials: Vec::new(),
+        };
         let any_thermal = bands
             .iter()
             .any(|b| matches!(b.kind, BandKind::Thermal { .. }));
@@ -570,11 +582,14 @@ impl Validator<'_> {
         // Materials: every declared one is checked; the used ones go into the scene.
         let mut materials = Vec::new();
         for (mname, mdef) in src.materials.iter() {
-            let m = self.material(mname, mdef, &band_names, &bands);
+            let (m, sources) = self.material(mname, mdef, &band_names, &bands, &expanded, &solar);
             if used.contains(mname.as_str()) {
+                if !sources.is_empty() {
+                    spectral.materials.push((mname.clone(), sources));
+                }
                 let key = format!("materials.{mname}");
                 for (b, band) in bands.iter().enumerate() {
-                    if mdef.optics.get(&band.name).is_none() {
+                    if !mdef.optics.covers(&band.name) {
                         self.err(
                             &format!("{key}.optics"),
                             format!(
@@ -730,6 +745,7 @@ impl Validator<'_> {
             objects,
             bands,
             band_centre,
+            spectral,
             sun,
             sensors,
             min_depth: r.min_depth,
@@ -742,23 +758,27 @@ impl Validator<'_> {
         })
     }
 
-    fn bands(&mut self, src: &ExperimentFile) -> (Vec<Band>, Vec<bool>) {
+    fn bands(
+        &mut self,
+        src: &ExperimentFile,
+        expanded: &[crate::spectral::ExpandedBand],
+    ) -> (Vec<Band>, Vec<bool>) {
         if src.bands.is_empty() {
             self.err("bands", "at least one band is needed");
         }
-        if src.bands.len() > MAX_BANDS {
+        if expanded.len() > MAX_BANDS {
             self.err(
                 "bands",
                 format!(
                     "{} bands given; one pass carries at most {MAX_BANDS}",
-                    src.bands.len()
+                    expanded.len()
                 ),
             );
         }
         let mut bands = Vec::new();
         let mut centre = Vec::new();
-        for (name, def) in src.bands.iter() {
-            let key = format!("bands.{name}");
+        for eb in expanded {
+            let (name, def, key) = (&eb.name, &eb.def, eb.key.clone());
             if !is_simple_name(name) {
                 self.err(
                     &key,
@@ -860,19 +880,21 @@ impl Validator<'_> {
         def: &MaterialDef,
         band_names: &[&str],
         bands: &[Band],
-    ) -> Material {
+        expanded: &[crate::spectral::ExpandedBand],
+        solar: &sylva_optics::spectrum::Spectrum,
+    ) -> (Material, Vec<String>) {
         let key = format!("materials.{name}");
         let mut optics = std::collections::BTreeMap::new();
-        for (band, o) in def.optics.iter() {
-            let okey = format!("{key}.optics.{band}");
+        let (per_band, sources) = self.band_optics(&key, &def.optics, expanded, solar);
+        for (band, okey, o) in &per_band {
             if !band_names.contains(&band.as_str()) {
-                self.err(&okey, suggest::unknown("band", band, band_names));
+                self.err(okey, suggest::unknown("band", band, band_names));
                 continue;
             }
             let thermal = bands
                 .iter()
                 .any(|b| b.name == *band && matches!(b.kind, BandKind::Thermal { .. }));
-            if let Some(op) = self.optics(&okey, o, thermal) {
+            if let Some(op) = self.optics(okey, o, thermal) {
                 optics.insert(band.clone(), op);
             }
         }
@@ -888,11 +910,14 @@ impl Validator<'_> {
                 shaded_k: t.shaded,
             }
         });
-        Material {
-            name: name.to_string(),
-            optics,
-            temperature,
-        }
+        (
+            Material {
+                name: name.to_string(),
+                optics,
+                temperature,
+            },
+            sources,
+        )
     }
 
     fn optics(&mut self, key: &str, o: &OpticsDef, _thermal: bool) -> Option<Optics> {

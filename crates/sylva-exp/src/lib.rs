@@ -25,6 +25,7 @@ pub mod quicklook;
 pub mod run;
 pub mod schema;
 pub mod span;
+pub mod spectral;
 pub mod suggest;
 
 pub use atomic::write_atomic;

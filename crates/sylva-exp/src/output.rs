@@ -382,6 +382,9 @@ struct RunJson<'a> {
     wall_seconds: Option<f64>,
     quicklooks: Vec<QuicklookJson>,
     notes: &'a [String],
+    /// Each band's spectral response and the materials given by spectra or PROSPECT-D
+    /// (`crate::spectral::Spectral::to_json`).
+    spectral: serde_json::Value,
 }
 
 #[derive(Serialize)]
@@ -1200,6 +1203,7 @@ pub fn write_outputs(
         timings,
         quicklooks,
         notes: &extra.notes,
+        spectral: exp.spectral.to_json(&exp.materials),
     };
     let json_path = out_dir.join("run.json");
     let mut json = serde_json::to_string_pretty(&run).map_err(|e| Error::Output {

@@ -157,8 +157,10 @@ pub struct ExperimentFile {
     /// Materials by name: optics per band and, for thermal bands, temperatures.
     pub materials: NamedMap<MaterialDef>,
     /// Spectral bands by name, all rendered in one pass (at most 8). Band names are used in
-    /// `optics`, EXR channel names and `summary.csv`; letters, digits, `_` and `-` only.
-    pub bands: NamedMap<BandDef>,
+    /// `optics`, EXR channel names and `summary.csv`; letters, digits, `_` and `-` only. A
+    /// sensor block (`sensor: NAME` or `srf: FILE.csv`, `only`, `direct_fraction`) adds a
+    /// sensor's bands (docs/EXPERIMENTS.md, "Spectra").
+    pub bands: crate::spectral::BandsDef,
     /// The sun.
     pub illumination: IlluminationDef,
     /// Sensors by name; the name is the stem of its output files (letters, digits, `_`, `-`).
@@ -1035,8 +1037,10 @@ impl TryFrom<PlacementRepr> for PlacementDef {
 #[derive(Clone, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct MaterialDef {
-    /// Optics by band name: `{BAND: {reflectance, transmittance}}` or `{BAND: {emissivity}}`.
-    pub optics: NamedMap<OpticsDef>,
+    /// Optics by band name: `{BAND: {reflectance, transmittance}}` or `{BAND: {emissivity}}`;
+    /// or for every band at once `reflectance`, `transmittance`, `emissivity` (a number or a
+    /// spectrum) or `prospect` (docs/EXPERIMENTS.md, "Spectra").
+    pub optics: crate::spectral::OpticsMapDef,
     /// `temperature: K` (sunlit and shaded alike) or `temperature: {sunlit: K, shaded: K}`; the
     /// sunlit one applies where the sun's shadow ray escapes (PHYSICS.md, "Thermal bands").
     pub temperature: Option<TemperatureDef>,
@@ -1094,9 +1098,9 @@ impl<'de> Deserialize<'de> for TemperatureDef {
 }
 number_or_map_json_schema!(TemperatureDef);
 
-/// One entry of `bands`: a reflective band `{range_um, direct_fraction}` or a thermal band
-/// `{range_um, thermal: {sky_temperature}}`.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize, JsonSchema)]
+/// One entry of `bands`: a reflective band `{range_um, direct_fraction}` (or `{srf,
+/// direct_fraction}`) or a thermal band `{range_um, thermal: {sky_temperature}}`.
+#[derive(Clone, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct BandDef {
     /// `[λ1, λ2]`, the band's wavelength range (µm, 0 < λ1 < λ2). Required for thermal bands
@@ -1108,6 +1112,9 @@ pub struct BandDef {
     /// Makes the band thermal: emission by band-mean Planck radiance, outputs in brightness
     /// temperature.
     pub thermal: Option<ThermalDef>,
+    /// Reflective bands: the band's spectral response, a CSV `wavelength_nm,response` (or
+    /// `wavelength_um`), instead of `range_um` (which becomes the response's support).
+    pub srf: Option<PathBuf>,
 }
 
 /// `thermal`: the sky of a thermal band, and reporting options.
@@ -1126,11 +1133,14 @@ pub struct ThermalDef {
 }
 
 /// `illumination`.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize, JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct IlluminationDef {
     /// The sun's direction.
     pub sun: SunDef,
+    /// The solar spectral irradiance that weights reflective band averages of spectra
+    /// (`{file: X.csv}` or inline, any scale). Default: ASTM G173-03 extraterrestrial.
+    pub solar_spectrum: Option<crate::spectral::SpectrumDef>,
 }
 
 /// `illumination.sun`: `{zenith, azimuth}` in degrees.

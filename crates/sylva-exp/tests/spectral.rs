@@ -1,0 +1,350 @@
+//! The spectral keys (docs/EXPERIMENTS.md, "Spectra"): sensor blocks, spectra from files and
+//! inline, PROSPECT-D leaves, their band averages against plain numerical integrations written
+//! here, a flat Lambertian ground rendered on the CPU, run.json's record, and the errors of bad
+//! spectral inputs (file, line and key).
+
+use std::path::{Path, PathBuf};
+use sylva_exp::{RunInfo, RunOptions};
+use sylva_render::NoProgress;
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// A two-column CSV (after its header) as (wavelength nm, value) pairs.
+fn pairs(path: &Path) -> Vec<(f64, f64)> {
+    let text = std::fs::read_to_string(path).unwrap();
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            let c: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+            (c[0], c[1])
+        })
+        .collect()
+}
+
+/// One band of a long SRF table as (wavelength nm, response) pairs.
+fn srf_band(sensor: &str, band: &str) -> Vec<(f64, f64)> {
+    let text =
+        std::fs::read_to_string(repo().join(format!("data/spectra/srf/{sensor}.csv"))).unwrap();
+    text.lines()
+        .skip(1)
+        .filter_map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            (c[0] == band).then(|| (c[1].parse().unwrap(), c[2].parse().unwrap()))
+        })
+        .collect()
+}
+
+/// Linear interpolation in sorted pairs; 0 outside.
+fn lerp(t: &[(f64, f64)], x: f64) -> f64 {
+    if x < t[0].0 || x > t[t.len() - 1].0 {
+        return 0.0;
+    }
+    let i = t.partition_point(|p| p.0 <= x).clamp(1, t.len() - 1);
+    let (a, b) = (t[i - 1], t[i]);
+    a.1 + (b.1 - a.1) * (x - a.0) / (b.0 - a.0)
+}
+
+/// ∫ s r E dλ / ∫ r E dλ by the trapezoid rule on a 0.05 nm grid over the response's table.
+fn weighted_mean(s: &[(f64, f64)], r: &[(f64, f64)], e: &[(f64, f64)]) -> f64 {
+    let (a, b) = (r[0].0, r[r.len() - 1].0);
+    let h = 0.05;
+    let n = ((b - a) / h).round() as usize;
+    let (mut num, mut den) = (0.0, 0.0);
+    for i in 0..=n {
+        let x = a + i as f64 * h;
+        let w = if i == 0 || i == n { 0.5 } else { 1.0 };
+        let re = lerp(r, x) * lerp(e, x);
+        num += w * re * lerp(s, x);
+        den += w * re;
+    }
+    num / den
+}
+
+const S2: [&str; 13] = [
+    "B1", "B2", "B3", "B4", "B5", "B6", "B7", "B8", "B8A", "B9", "B10", "B11", "B12",
+];
+
+fn write_exp(dir: &Path, yaml: &str) -> PathBuf {
+    let file = dir.join("exp.yaml");
+    std::fs::write(&file, yaml).unwrap();
+    file
+}
+
+fn soil_yaml(bands: &str) -> String {
+    let soil = repo().join("data/spectra/soil-prosail-dry.csv");
+    format!(
+        "scene: {{extent: [[0, 1], [0, 1]], ground: {{material: soil}}}}\n\
+         materials:\n  soil: {{optics: {{reflectance: {{file: {}}}}}}}\n\
+         bands: {bands}\n\
+         illumination: {{sun: {{zenith: 30}}}}\n\
+         sensors: {{nadir: {{orthographic: {{zenith: 0, resolution: 0.5}}, spp: 4}}}}\n",
+        soil.display()
+    )
+}
+
+#[test]
+fn a_flat_lambertian_ground_gives_the_srf_and_solar_weighted_mean_in_each_sentinel_2_band() {
+    let dir = tempfile::tempdir().unwrap();
+    let only: Vec<&str> = S2[5..].to_vec();
+    let file = write_exp(
+        dir.path(),
+        &soil_yaml(&format!(
+            "{{sensor: sentinel-2a-msi, only: [{}], direct_fraction: 0.8}}",
+            only.join(", ")
+        )),
+    );
+    let exp = sylva_exp::load(&file).unwrap_or_else(|e| panic!("{e}"));
+    let names: Vec<&str> = exp.bands.iter().map(|b| b.name.as_str()).collect();
+    assert_eq!(names, only);
+    let out = dir.path().join("out");
+    let opts = RunOptions {
+        output: Some(out.clone()),
+        spp: None,
+        progress: &NoProgress,
+        info: RunInfo::default(),
+    };
+    let mut cpu = sylva_cpu::CpuRenderer::new(Some(2));
+    let report = sylva_exp::run::run(&exp, &mut cpu, &opts).unwrap();
+
+    let soil = pairs(&repo().join("data/spectra/soil-prosail-dry.csv"));
+    let solar = pairs(&repo().join("data/spectra/solar-astm-g173-etr.csv"));
+    for &band in &only {
+        let expected = weighted_mean(&soil, &srf_band("sentinel-2a-msi", band), &solar);
+        let row = report
+            .outputs
+            .summary
+            .iter()
+            .find(|r| r.band == band)
+            .unwrap_or_else(|| panic!("a summary row for {band}"));
+        // Every path is deterministic over a flat Lambertian ground (the sun's shadow ray and
+        // the bounce to the sky both escape), so BRF = ρ̄ to f32 rounding.
+        assert!(
+            (row.value - expected).abs() <= 2e-6 + 3.0 * row.stderr,
+            "{band}: BRF {} ± {} vs ρ̄ {expected}",
+            row.value,
+            row.stderr
+        );
+        // Not merely the value at the band's centre: the weights matter somewhere.
+        eprintln!("{band}: BRF {} ρ̄ {expected}", row.value);
+    }
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let sp = &run["spectral"];
+    assert_eq!(sp["bands"][3]["name"], only[3]);
+    assert_eq!(
+        sp["bands"][3]["response"],
+        format!("sentinel-2a-msi {}", only[3])
+    );
+    assert!(sp["solar_spectrum"].as_str().unwrap().contains("ASTM G173"));
+    assert_eq!(sp["materials"][0]["name"], "soil");
+    assert!(sp["materials"][0]["from"][0]
+        .as_str()
+        .unwrap()
+        .contains("soil-prosail-dry.csv"));
+}
+
+#[test]
+fn prospect_leaves_are_band_averaged_like_any_spectrum() {
+    let dir = tempfile::tempdir().unwrap();
+    let yaml = "scene:\n  extent: [[0, 1], [0, 1]]\n  ground: {material: leaf}\n\
+        materials:\n  leaf:\n    optics:\n      prospect: {N: 1.5, cab: 40, car: 8, cw: 0.01, cm: 0.009}\n\
+        bands:\n  red: {range_um: [0.64, 0.68], direct_fraction: 0.8}\n  sensor: sentinel-2b-msi\n  only: [B8A]\n  direct_fraction: 0.9\n\
+        illumination: {sun: {zenith: 30}}\n\
+        sensors: {nadir: {orthographic: {zenith: 0, resolution: 0.5}, spp: 1}}\n";
+    let exp = sylva_exp::load(&write_exp(dir.path(), yaml)).unwrap_or_else(|e| panic!("{e}"));
+    // The block's bands first, then the named ones.
+    let names: Vec<&str> = exp.bands.iter().map(|b| b.name.as_str()).collect();
+    assert_eq!(names, ["B8A", "red"]);
+    let p = sylva_optics::prospect::ProspectParams {
+        n: 1.5,
+        cab: 40.0,
+        car: 8.0,
+        ant: 0.0,
+        cbrown: 0.0,
+        cw: 0.01,
+        cm: 0.009,
+    };
+    let (r, t) = sylva_optics::prospect::prospect_d(&p);
+    let tab = |s: &sylva_optics::spectrum::Spectrum| -> Vec<(f64, f64)> {
+        s.wavelengths_nm()
+            .iter()
+            .copied()
+            .zip(s.values().iter().copied())
+            .collect()
+    };
+    let solar = pairs(&repo().join("data/spectra/solar-astm-g173-etr.csv"));
+    let boxed = vec![(640.0, 1.0), (680.0, 1.0)];
+    let leaf = &exp.materials[0].optics;
+    for (band, resp) in [("B8A", srf_band("sentinel-2b-msi", "B8A")), ("red", boxed)] {
+        let rho = weighted_mean(&tab(&r), &resp, &solar);
+        let tau = weighted_mean(&tab(&t), &resp, &solar);
+        let o = leaf[band];
+        assert!(
+            (o.reflectance as f64 - rho).abs() < 1e-6,
+            "{band} ρ {} vs {rho}",
+            o.reflectance
+        );
+        assert!(
+            (o.transmittance as f64 - tau).abs() < 1e-6,
+            "{band} τ {} vs {tau}",
+            o.transmittance
+        );
+    }
+    // A green leaf: dark in the red, bright in the NIR.
+    assert!(leaf["red"].reflectance < 0.1 && leaf["B8A"].reflectance > 0.4);
+}
+
+#[test]
+fn inline_spectra_numbers_and_per_band_overrides_mix() {
+    let dir = tempfile::tempdir().unwrap();
+    let yaml = "scene:\n  extent: [[0, 1], [0, 1]]\n  ground: {material: soil}\n\
+        materials:\n  soil:\n    optics:\n      reflectance: {wavelength_um: [0.4, 1.0], value: [0.1, 0.4]}\n      nir: {reflectance: 0.33}\n  black:\n    optics: {reflectance: 0.0}\n\
+        bands:\n  red: {range_um: [0.6, 0.7], direct_fraction: 0.8}\n  nir: {range_um: [0.8, 0.9], direct_fraction: 0.8}\n\
+        illumination: {sun: {zenith: 30}, solar_spectrum: {wavelength_nm: [300, 2000], value: [1, 1]}}\n\
+        sensors: {nadir: {orthographic: {zenith: 0, resolution: 0.5}, spp: 1}}\n";
+    let exp = sylva_exp::load(&write_exp(dir.path(), yaml)).unwrap_or_else(|e| panic!("{e}"));
+    let soil = &exp.materials[0].optics;
+    // Flat sun, linear spectrum: the box mean is the value at the band's centre, 0.1 + 0.5 · 0.25.
+    assert!((soil["red"].reflectance - 0.225).abs() < 1e-7);
+    assert_eq!(soil["nir"].reflectance, 0.33);
+    assert!(exp.spectral.solar.contains("inline"));
+}
+
+/// The diagnostics of loading `yaml` (with `files` written beside it).
+fn errors(yaml: &str, files: &[(&str, &str)]) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, text) in files {
+        std::fs::write(dir.path().join(name), text).unwrap();
+    }
+    match sylva_exp::load(&write_exp(dir.path(), yaml)) {
+        Ok(_) => panic!("{yaml} is accepted"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn one_band(optics: &str, bands: &str) -> String {
+    format!(
+        "scene:\n  extent: [[0, 1], [0, 1]]\n  ground: {{material: soil}}\n\
+         materials:\n  soil:\n    optics: {optics}\n\
+         bands: {bands}\n\
+         illumination: {{sun: {{zenith: 30}}}}\n\
+         sensors: {{nadir: {{orthographic: {{zenith: 0, resolution: 0.5}}, spp: 1}}}}\n"
+    )
+}
+
+#[test]
+fn bad_spectral_inputs_name_file_line_and_key() {
+    let red = "{red: {range_um: [0.6, 0.7], direct_fraction: 0.8}}";
+    // A spectrum that does not cover a band's response.
+    let e = errors(
+        &one_band("{reflectance: {file: soil.csv}}", red),
+        &[("soil.csv", "wavelength_nm,value\n400,0.1\n650,0.2\n")],
+    );
+    assert!(
+        e.contains(":6:")
+            && e.contains("materials.soil.optics.reflectance")
+            && e.contains("band `red`")
+            && e.contains("400–650 nm")
+            && e.contains("600–700 nm"),
+        "{e}"
+    );
+    // Non-monotonic wavelengths: the CSV's line.
+    let e = errors(
+        &one_band("{reflectance: {file: soil.csv}}", red),
+        &[(
+            "soil.csv",
+            "wavelength_nm,value\n400,0.1\n800,0.2\n700,0.3\n",
+        )],
+    );
+    assert!(e.contains("soil.csv:4: wavelengths must increase"), "{e}");
+    assert!(e.contains("materials.soil.optics.reflectance.file"), "{e}");
+    // Values out of [0, 1], in a file and inline (the offending element's key).
+    let e = errors(
+        &one_band("{reflectance: {file: soil.csv}}", red),
+        &[("soil.csv", "wavelength_nm,value\n400,0.1\n800,1.2\n")],
+    );
+    assert!(
+        e.contains("soil.csv:3: value 1.2 at 800 nm must be in [0, 1]"),
+        "{e}"
+    );
+    let e = errors(
+        &one_band(
+            "{reflectance: {wavelength_nm: [400, 800], value: [-0.1, 0.2]}}",
+            red,
+        ),
+        &[],
+    );
+    assert!(
+        e.contains("materials.soil.optics.reflectance.value[0]"),
+        "{e}"
+    );
+    // An unknown sensor, with a suggestion; one not bundled, with the reason.
+    let e = errors(
+        &one_band(
+            "{reflectance: 0.1}",
+            "{sensor: sentinel-2a-mis, direct_fraction: 0.8}",
+        ),
+        &[],
+    );
+    assert!(
+        e.contains(
+            "bands.sensor: unknown sensor `sentinel-2a-mis`; did you mean `sentinel-2a-msi`?"
+        ),
+        "{e}"
+    );
+    let e = errors(
+        &one_band(
+            "{reflectance: 0.1}",
+            "{sensor: landsat-8-tirs, direct_fraction: 0.8}",
+        ),
+        &[],
+    );
+    assert!(e.contains("not bundled"), "{e}");
+    // An unknown band name.
+    let e = errors(
+        &one_band(
+            "{reflectance: 0.1}",
+            "{sensor: sentinel-2a-msi, only: [B4, B8a], direct_fraction: 0.8}",
+        ),
+        &[],
+    );
+    assert!(
+        e.contains("bands.only[1]: unknown band of sentinel-2a-msi `B8a`; did you mean `B8A`?"),
+        "{e}"
+    );
+    // PROSPECT parameters out of range: each at its key.
+    let e = errors(
+        &one_band(
+            "{prospect: {N: 0.5, cab: 40, car: 8, cw: 0.5, cm: 0.01}}",
+            red,
+        ),
+        &[],
+    );
+    assert!(
+        e.contains("materials.soil.optics.prospect.N: PROSPECT-D `N` must be in [1, 4], not 0.5"),
+        "{e}"
+    );
+    assert!(e.contains("materials.soil.optics.prospect.cw"), "{e}");
+    // A spectrum in a band without a response; a user SRF file with a bad line.
+    let e = errors(
+        &one_band(
+            "{reflectance: {file: soil.csv}}",
+            "{red: {direct_fraction: 0.8}}",
+        ),
+        &[("soil.csv", "wavelength_nm,value\n400,0.1\n800,0.2\n")],
+    );
+    assert!(e.contains("band `red` has no `range_um` or `srf`"), "{e}");
+    let e = errors(
+        &one_band(
+            "{reflectance: 0.1}",
+            "{red: {srf: red.csv, direct_fraction: 0.8}}",
+        ),
+        &[("red.csv", "wavelength_nm,response\n600,0\n650,x\n")],
+    );
+    assert!(
+        e.contains("bands.red.srf") && e.contains("red.csv:3: `x` is not a number"),
+        "{e}"
+    );
+}
