@@ -19,7 +19,6 @@ use sylva_gen::placement::{Placed, Rows};
 use sylva_gen::tree::TreeParams;
 use sylva_optics::surface::Optics;
 use sylva_optics::thermal::PlanckTable;
-use sylva_optics::MAX_BANDS;
 use sylva_render::{Band, BandKind, RenderSpec, Sensor, SensorKind, Sun, View};
 use sylva_scene::{Boundary, Crs, Material, Temperature, Tile};
 
@@ -765,15 +764,6 @@ impl Validator<'_> {
     ) -> (Vec<Band>, Vec<bool>) {
         if src.bands.is_empty() {
             self.err("bands", "at least one band is needed");
-        }
-        if expanded.len() > MAX_BANDS {
-            self.err(
-                "bands",
-                format!(
-                    "{} bands given; one pass carries at most {MAX_BANDS}",
-                    expanded.len()
-                ),
-            );
         }
         let mut bands = Vec::new();
         let mut centre = Vec::new();
@@ -1532,8 +1522,13 @@ impl Experiment {
         spp_override: Option<u32>,
     ) -> Result<()> {
         let spec = self.render_spec(spp_override);
-        match sylva_render::Pass::new(scene, &spec) {
-            Ok(_) => Ok(()),
+        // Every pass of a run with more bands than one pass carries.
+        let passes = spec.band_chunks();
+        match passes
+            .iter()
+            .try_for_each(|p| sylva_render::Pass::new(scene, p).map(|_| ()))
+        {
+            Ok(()) => Ok(()),
             Err(sylva_render::Error::Spec(message)) => {
                 let named = self.sensors.iter().find_map(|s| {
                     let prefix = format!("sensor `{}`: ", s.name);

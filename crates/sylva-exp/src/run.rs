@@ -60,7 +60,8 @@ pub fn render_scene(
     let mut info = opts.info.clone();
     info.timings.push(seconds_since(t, "check_render"));
     let t = Instant::now();
-    let render = renderer.render(scene, &spec, opts.progress)?;
+    // More bands than one pass carries: passes over the same scene, put back together.
+    let render = sylva_render::render_bands(renderer, scene, &spec, opts.progress)?;
     info.timings.push(seconds_since(t, "render"));
     if info.spp_override.is_none() {
         info.spp_override = opts.spp;

@@ -156,7 +156,8 @@ pub struct ExperimentFile {
     pub scene: SceneDef,
     /// Materials by name: optics per band and, for thermal bands, temperatures.
     pub materials: NamedMap<MaterialDef>,
-    /// Spectral bands by name, all rendered in one pass (at most 8). Band names are used in
+    /// Spectral bands by name (any number: more than 8 are rendered in passes of 8 over the same
+    /// scene, sylva_render::render_bands). Band names are used in
     /// `optics`, EXR channel names and `summary.csv`; letters, digits, `_` and `-` only. A
     /// sensor block (`sensor: NAME` or `srf: FILE.csv`, `only`, `direct_fraction`) adds a
     /// sensor's bands (docs/EXPERIMENTS.md, "Spectra").

@@ -87,7 +87,7 @@ fn soil_yaml(bands: &str) -> String {
 #[test]
 fn a_flat_lambertian_ground_gives_the_srf_and_solar_weighted_mean_in_each_sentinel_2_band() {
     let dir = tempfile::tempdir().unwrap();
-    let only: Vec<&str> = S2[5..].to_vec();
+    let only: Vec<&str> = S2.to_vec();
     let file = write_exp(
         dir.path(),
         &soil_yaml(&format!(

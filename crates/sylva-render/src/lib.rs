@@ -9,12 +9,14 @@
 #![warn(missing_docs)]
 
 pub mod brf_moments;
+mod chunks;
 mod error;
 mod image;
 mod pass;
 pub mod rounds;
 mod spec;
 
+pub use chunks::render_bands;
 pub use error::{Error, Result};
 pub use image::{BandImage, Render, Timing, ViewImage, TOP_LEVEL_STAGES};
 pub use pass::{Pass, PassCamera, PassMaterial, PassView};

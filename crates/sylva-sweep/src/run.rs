@@ -671,7 +671,7 @@ impl PointRunner {
             .map_err(|e| PointFailure::Point(sweep.point_error(k, e)))?;
         let spec = exp.render_spec(settings.spp);
         let t = Instant::now();
-        let render = match renderer.render(s, &spec, render_progress) {
+        let render = match sylva_render::render_bands(renderer, s, &spec, render_progress) {
             Ok(r) => r,
             Err(e) => {
                 let device = matches!(e, sylva_render::Error::Backend { .. });
