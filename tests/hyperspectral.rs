@@ -28,6 +28,7 @@ fn a_211_band_run_equals_its_bands_8_at_a_time_bit_for_bit_on_the_cpu() {
     let mut cpu = sylva_cpu::CpuRenderer::new(Some(2));
     let all = render_all(&exp, &mut cpu);
     assert_eq!(all.views[0].bands.len(), 211);
+    assert_eq!(cpu.accel_builds(), 1, "27 passes, one BVH");
 
     let names: Vec<&str> = exp.bands.iter().map(|b| b.name.as_str()).collect();
     for (k, chunk) in names.chunks(8).enumerate() {
@@ -68,6 +69,11 @@ fn the_211_band_run_works_on_vulkan_and_agrees_with_the_cpu() {
     let c = render_all(&exp, &mut cpu);
     let g = render_all(&exp, &mut vk);
     assert_eq!(g.views[0].bands.len(), 211);
+    assert_eq!(
+        vk.accel_builds(),
+        1,
+        "27 passes, one set of BLASes and TLAS"
+    );
     for (b, band) in exp.bands.iter().enumerate() {
         let (mc, sc) = util::brf(&c, 0, b);
         let (mg, sg) = util::brf(&g, 0, b);
