@@ -74,6 +74,8 @@ pub struct Experiment {
     pub bands: Vec<Band>,
     /// Per band: report the band-centre brightness temperature too (thermal bands only).
     pub band_centre: Vec<bool>,
+    /// The bands' responses and the sources of spectral optics (for `run.json`).
+    pub spectral: crate::spectral::Spectral,
     /// The sun.
     pub sun: Sun,
     /// Sensors in file order, principal-plane sweeps expanded into views.

@@ -27,6 +27,7 @@ pub mod results;
 pub mod run;
 pub mod schema;
 pub mod span;
+pub mod spectral;
 pub mod suggest;
 pub mod summary;
 

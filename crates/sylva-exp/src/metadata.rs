@@ -78,6 +78,9 @@ pub struct RunMetadata {
     pub quicklooks: Vec<QuicklookMeta>,
     /// The caller's notes.
     pub notes: Vec<String>,
+    /// Each band's spectral response and the materials given by spectra or PROSPECT-D
+    /// ([`crate::spectral::Spectral::to_json`]).
+    pub spectral: serde_json::Value,
 }
 
 impl RunMetadata {

@@ -629,6 +629,7 @@ impl RunResult {
             wall_seconds: None,
             quicklooks,
             notes: info.notes.clone(),
+            spectral: exp.spectral.to_json(&exp.materials),
         };
         let timings = info
             .timings

@@ -74,11 +74,12 @@ pub fn execute(
 ) -> Result<RunResult> {
     let t = Instant::now();
     exp.check_spp_override(opts.spp)?;
-    let pass = exp.check_render(scene, opts.spp)?;
+    let passes = exp.check_render(scene, opts.spp)?;
     let mut info = opts.info.clone();
     info.timings.push(seconds_since(t, "check_render"));
     let t = Instant::now();
-    let render = renderer.render(scene, &pass, opts.progress)?;
+    // More bands than one pass carries: passes over the same scene, put back together.
+    let render = sylva_render::render_bands(renderer, scene, &passes, opts.progress)?;
     info.timings.push(seconds_since(t, "render"));
     if info.spp_override.is_none() {
         info.spp_override = opts.spp;

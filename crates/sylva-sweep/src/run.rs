@@ -585,9 +585,9 @@ impl PointRunner {
         // the spec is resolved once, as `sylva run` does, and that pass is rendered.
         let point = |e| PointFailure::Point(sweep.point_error(k, e));
         exp.check_spp_override(settings.spp).map_err(point)?;
-        let pass = exp.check_render(s, settings.spp).map_err(point)?;
+        let passes = exp.check_render(s, settings.spp).map_err(point)?;
         let t = Instant::now();
-        let render = match renderer.render(s, &pass, render_progress) {
+        let render = match sylva_render::render_bands(renderer, s, &passes, render_progress) {
             Ok(r) => r,
             Err(e) => {
                 let device = matches!(e, sylva_render::Error::Backend { .. });

@@ -27,7 +27,8 @@ fn field_keys(field: SensorField) -> &'static [&'static str] {
 
 impl Experiment {
     /// Resolves the render spec against the built `scene` ([`sylva_render::Pass::new`]), once:
-    /// the pass is what the renderer is then handed. A problem of one sensor that only the
+    /// the passes (one per [`sylva_optics::MAX_BANDS`] bands, usually one) are what the renderer
+    /// is then handed ([`sylva_render::render_bands`]). A problem of one sensor that only the
     /// scene shows (a camera below a DEM ground, say) is a diagnostic at the key of the field
     /// the error names (`sensors.NAME.KIND.position` for a camera's height), or at the
     /// sensor's kind block when the file does not give that key.
@@ -39,10 +40,16 @@ impl Experiment {
         &self,
         scene: &sylva_scene::Scene,
         spp_override: Option<u32>,
-    ) -> Result<Pass> {
+    ) -> Result<Vec<Pass>> {
         let spec = self.render_spec(spp_override);
-        match Pass::new(scene, &spec) {
-            Ok(pass) => Ok(pass),
+        // One pass per chunk of bands ([`sylva_render::RenderSpec::band_chunks`]).
+        match spec
+            .band_chunks()
+            .iter()
+            .map(|chunk| Pass::new(scene, chunk))
+            .collect::<std::result::Result<Vec<_>, _>>()
+        {
+            Ok(passes) => Ok(passes),
             Err(sylva_render::Error::Sensor {
                 sensor,
                 field,

@@ -4,7 +4,6 @@ use crate::schema::{BandDef, ExperimentFile, MaterialDef, OpticsDef};
 use crate::suggest;
 use sylva_optics::surface::Optics;
 use sylva_optics::thermal::PlanckTable;
-use sylva_optics::MAX_BANDS;
 use sylva_render::{Band, BandKind};
 use sylva_scene::{Material, Temperature};
 
@@ -12,23 +11,18 @@ use super::validate::is_simple_name;
 use super::Validator;
 
 impl Validator<'_> {
-    pub(super) fn bands(&mut self, src: &ExperimentFile) -> (Vec<Band>, Vec<bool>) {
+    pub(super) fn bands(
+        &mut self,
+        src: &ExperimentFile,
+        expanded: &[crate::spectral::ExpandedBand],
+    ) -> (Vec<Band>, Vec<bool>) {
         if src.bands.is_empty() {
             self.err("bands", "at least one band is needed");
         }
-        if src.bands.len() > MAX_BANDS {
-            self.err(
-                "bands",
-                format!(
-                    "{} bands given; one pass carries at most {MAX_BANDS}",
-                    src.bands.len()
-                ),
-            );
-        }
         let mut bands = Vec::new();
         let mut centre = Vec::new();
-        for (name, def) in src.bands.iter() {
-            let key = format!("bands.{name}");
+        for eb in expanded {
+            let (name, def, key) = (&eb.name, &eb.def, eb.key.clone());
             if !is_simple_name(name) {
                 self.err(
                     &key,
@@ -130,19 +124,21 @@ impl Validator<'_> {
         def: &MaterialDef,
         band_names: &[&str],
         bands: &[Band],
-    ) -> Material {
+        expanded: &[crate::spectral::ExpandedBand],
+        solar: &sylva_optics::spectrum::Spectrum,
+    ) -> (Material, Vec<String>) {
         let key = format!("materials.{name}");
         let mut optics = std::collections::BTreeMap::new();
-        for (band, o) in def.optics.iter() {
-            let okey = format!("{key}.optics.{band}");
+        let (per_band, sources) = self.band_optics(&key, &def.optics, expanded, solar);
+        for (band, okey, o) in &per_band {
             if !band_names.contains(&band.as_str()) {
-                self.err(&okey, suggest::unknown("band", band, band_names));
+                self.err(okey, suggest::unknown("band", band, band_names));
                 continue;
             }
             let thermal = bands
                 .iter()
                 .any(|b| b.name == *band && matches!(b.kind, BandKind::Thermal { .. }));
-            if let Some(op) = self.optics(&okey, o, thermal) {
+            if let Some(op) = self.optics(okey, o, thermal) {
                 optics.insert(band.clone(), op);
             }
         }
@@ -158,11 +154,14 @@ impl Validator<'_> {
                 shaded_k: t.shaded,
             }
         });
-        Material {
-            name: name.to_string(),
-            optics,
-            temperature,
-        }
+        (
+            Material {
+                name: name.to_string(),
+                optics,
+                temperature,
+            },
+            sources,
+        )
     }
 
     fn optics(&mut self, key: &str, o: &OpticsDef, _thermal: bool) -> Option<Optics> {

@@ -235,9 +235,19 @@ impl Validator<'_> {
             }
         };
 
-        // Bands.
-        let (bands, band_centre) = self.bands(&src);
-        let band_names: Vec<&str> = src.bands.iter().map(|(n, _)| n.as_str()).collect();
+        // Bands (a sensor block expanded) and the solar spectrum of band averages.
+        let expanded = self.expand_bands(&src.bands);
+        let (solar, solar_source) = self.solar(src.illumination.solar_spectrum.as_ref());
+        let (bands, band_centre) = self.bands(&src, &expanded);
+        let band_names: Vec<&str> = expanded.iter().map(|b| b.name.as_str()).collect();
+        let mut spectral = crate::spectral::Spectral {
+            bands: expanded
+                .iter()
+                .map(|b| (b.name.clone(), b.response.clone(), b.source.clone()))
+                .collect(),
+            solar: solar_source,
+            materials: Vec::new(),
+        };
         let any_thermal = bands
             .iter()
             .any(|b| matches!(b.kind, BandKind::Thermal { .. }));
@@ -271,11 +281,14 @@ impl Validator<'_> {
         // Materials: every declared one is checked; the used ones go into the scene.
         let mut materials = Vec::new();
         for (mname, mdef) in src.materials.iter() {
-            let m = self.material(mname, mdef, &band_names, &bands);
+            let (m, sources) = self.material(mname, mdef, &band_names, &bands, &expanded, &solar);
             if used.contains(mname.as_str()) {
+                if !sources.is_empty() {
+                    spectral.materials.push((mname.clone(), sources));
+                }
                 let key = format!("materials.{mname}");
                 for (b, band) in bands.iter().enumerate() {
-                    if mdef.optics.get(&band.name).is_none() {
+                    if !mdef.optics.covers(&band.name) {
                         self.err(
                             &format!("{key}.optics"),
                             format!(
@@ -432,6 +445,7 @@ impl Validator<'_> {
             objects,
             bands,
             band_centre,
+            spectral,
             sun,
             sensors,
             min_depth: r.min_depth,
