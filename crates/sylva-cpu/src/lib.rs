@@ -44,4 +44,4 @@ mod trace;
 
 pub use accel::{Accel, AccelStats, Hit};
 pub use error::{Error, Result};
-pub use renderer::{CpuRenderer, TILE};
+pub use renderer::{CpuRenderer, MAX_THREADS, TILE};

@@ -18,6 +18,10 @@ use sylva_scene::Scene;
 /// Edge of a square pixel tile, the unit of parallel work.
 pub const TILE: u32 = 8;
 
+/// Most worker threads a [`CpuRenderer`] starts (more are clamped to it): 1024, far above any
+/// machine's cores, and low enough that creating the pool cannot exhaust the system.
+pub const MAX_THREADS: usize = 1024;
+
 /// The CPU reference renderer: an instanced two-level BVH and the path loop of
 /// docs/PHYSICS_CHOICES.md on a rayon thread pool.
 ///
@@ -37,13 +41,14 @@ pub struct CpuRenderer {
 }
 
 impl CpuRenderer {
-    /// A renderer on `threads` worker threads; `None` (or `Some(0)`) means one per logical core.
-    /// The pool is created on the first render.
+    /// A renderer on `threads` worker threads (at most [`MAX_THREADS`]); `None` (or `Some(0)`)
+    /// means one per logical core. The pool is created on the first render.
     pub fn new(threads: Option<usize>) -> Self {
         let threads = match threads {
             Some(n) if n > 0 => n,
             _ => std::thread::available_parallelism().map_or(1, |n| n.get()),
-        };
+        }
+        .min(MAX_THREADS);
         CpuRenderer {
             threads,
             pool: None,

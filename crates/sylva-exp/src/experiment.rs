@@ -35,6 +35,7 @@ pub const MAX_SEAM_STEP_M: f64 = 0.05;
 mod build;
 mod objects;
 mod sensors;
+mod world;
 
 pub use sensors::{
     DEFAULT_BRF_CELLS, MAX_BRF_CELLS, MAX_FISHEYE_RINGS, MAX_TARGET_SPP, SCALAR_TARGET_FIRST_SPP,
@@ -226,10 +227,12 @@ pub struct TreeList {
 /// [`Error::Io`] when the file cannot be read; [`Error::Invalid`] with every problem found
 /// (malformed YAML and type errors stop at the first one; semantic problems are all reported).
 pub fn load(path: &Path) -> Result<Experiment> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let bytes = sylva_scene::input::read_capped(path, sylva_scene::input::MAX_YAML_BYTES).map_err(
+        |source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        },
+    )?;
     let text = match String::from_utf8(bytes) {
         Ok(t) => t,
         Err(e) => {
@@ -254,6 +257,10 @@ pub fn load(path: &Path) -> Result<Experiment> {
 /// # Errors
 /// As [`load`], except that the file itself is not read.
 pub fn from_str(text: &str, path: &Path) -> Result<Experiment> {
+    // A UTF-8 byte-order mark (as some Windows editors write) is not part of the YAML; the
+    // hash below still covers the file's bytes.
+    let whole = text;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     if let Some((line, column)) = crate::span::too_deep(text, crate::span::MAX_YAML_DEPTH) {
         return Err(Error::Invalid(Diagnostics(vec![Diagnostic {
             file: path.to_path_buf(),
@@ -276,7 +283,7 @@ pub fn from_str(text: &str, path: &Path) -> Result<Experiment> {
             )])))
         }
     };
-    let hash = blake3::hash(text.as_bytes()).to_hex().to_string();
+    let hash = blake3::hash(whole.as_bytes()).to_hex().to_string();
     Validator {
         file: path,
         dir: path.parent().unwrap_or(Path::new("")),
@@ -464,11 +471,16 @@ impl Validator<'_> {
 
     pub(crate) fn existing_file(&mut self, path: &str, p: &Path) -> Option<PathBuf> {
         let full = self.resolve(p);
-        if full.is_file() {
-            Some(full)
-        } else {
-            self.err(path, format!("file not found: {}", full.display()));
-            None
+        match sylva_scene::input::check_file(&full, u64::MAX) {
+            Ok(_) => Some(full),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                self.err(path, format!("file not found: {}", full.display()));
+                None
+            }
+            Err(e) => {
+                self.err(path, format!("{}: {e}", full.display()));
+                None
+            }
         }
     }
 
@@ -532,7 +544,10 @@ impl Validator<'_> {
             y: ext[1],
             boundary: src.scene.boundary,
         };
-        let tile_ok = ok_x && ok_y;
+        let tile_ok = ok_x
+            && ok_y
+            && self.extent_side("scene.extent[0]", ext[0])
+                & self.extent_side("scene.extent[1]", ext[1]);
 
         // Bands.
         let (bands, band_centre) = self.bands(&src);
@@ -711,7 +726,15 @@ impl Validator<'_> {
             None => (self.dir.join("out").join(&name), true),
         };
 
-        crate::limits::check(&mut self, src.limits.as_ref(), &tile, &objects, &sensors);
+        let pv = crate::limits::path_vertices(r.min_depth, r.max_depth);
+        crate::limits::check(
+            &mut self,
+            src.limits.as_ref(),
+            &tile,
+            &objects,
+            &sensors,
+            pv,
+        );
         if !self.diags.is_empty() {
             // File order: by line, then column.
             self.diags.sort_by_key(|d| (d.line, d.column));
@@ -950,7 +973,7 @@ impl Validator<'_> {
     ) -> Option<Geometry> {
         let mut ok = true;
         for (i, v) in lc.offset.iter().enumerate() {
-            ok &= self.finite(&format!("{key}.offset[{i}]"), *v);
+            ok &= self.length(&format!("{key}.offset[{i}]"), *v);
         }
         let given = [lc.lai.is_some(), lc.count.is_some(), lc.file.is_some()]
             .iter()
@@ -1023,7 +1046,7 @@ impl Validator<'_> {
                     );
                 }
                 match l.radius {
-                    Some(r) if self.positive(&format!("{lkey}.radius"), r) => {
+                    Some(r) if self.leaf_size(&format!("{lkey}.radius"), r) => {
                         Some(LeafShape::Disc { radius: r })
                     }
                     Some(_) => None,
@@ -1041,7 +1064,7 @@ impl Validator<'_> {
                     );
                 }
                 match l.size {
-                    Some(s) if self.positive(&format!("{lkey}.size"), s) => {
+                    Some(s) if self.leaf_size(&format!("{lkey}.size"), s) => {
                         Some(LeafShape::Square { size: s })
                     }
                     Some(_) => None,
@@ -1074,19 +1097,19 @@ impl Validator<'_> {
     pub(crate) fn shape(&mut self, key: &str, s: &ShapeDef) -> Option<CrownShape> {
         let ok = match *s {
             ShapeDef::Box { size } => (0..3)
-                .map(|i| self.positive(&format!("{key}.box.size[{i}]"), size[i]))
+                .map(|i| self.size(&format!("{key}.box.size[{i}]"), size[i]))
                 .fold(true, |a, b| a & b),
-            ShapeDef::Sphere { radius } => self.positive(&format!("{key}.sphere.radius"), radius),
+            ShapeDef::Sphere { radius } => self.size(&format!("{key}.sphere.radius"), radius),
             ShapeDef::Ellipsoid { radii } => (0..3)
-                .map(|i| self.positive(&format!("{key}.ellipsoid.radii[{i}]"), radii[i]))
+                .map(|i| self.size(&format!("{key}.ellipsoid.radii[{i}]"), radii[i]))
                 .fold(true, |a, b| a & b),
             ShapeDef::Cylinder { radius, height } => {
-                self.positive(&format!("{key}.cylinder.radius"), radius)
-                    & self.positive(&format!("{key}.cylinder.height"), height)
+                self.size(&format!("{key}.cylinder.radius"), radius)
+                    & self.size(&format!("{key}.cylinder.height"), height)
             }
             ShapeDef::Cone { radius, height } => {
-                self.positive(&format!("{key}.cone.radius"), radius)
-                    & self.positive(&format!("{key}.cone.height"), height)
+                self.size(&format!("{key}.cone.radius"), radius)
+                    & self.size(&format!("{key}.cone.height"), height)
             }
         };
         ok.then_some(match *s {
@@ -1161,7 +1184,13 @@ impl Validator<'_> {
                         continue;
                     }
                     for (j, v) in pt.iter().enumerate() {
-                        ok &= self.finite(&format!("{pkey}[{j}]"), *v);
+                        let jkey = format!("{pkey}[{j}]");
+                        ok &= if j < 2 {
+                            self.world_xy(&jkey, *v)
+                        } else {
+                            self.finite(&jkey, *v)
+                                && self.in_range(&jkey, *v, sylva_scene::range::WORLD_Z)
+                        };
                     }
                     let mut xy = [pt[0], pt[1]];
                     if tile_ok && tile.boundary == Boundary::Periodic {

@@ -16,6 +16,10 @@ use sylva_scene::Tile;
 /// Default of `limits.max_samples`: pixels × spp over every view of every sensor of a run
 /// (10¹², a day or so of CPU time).
 pub const DEFAULT_MAX_SAMPLES: u64 = 1_000_000_000_000;
+/// Default of `limits.max_work`: samples × the path vertices each costs at least
+/// ([`path_vertices`]) over every sensor of a run, 10¹¹ (a quarter of an hour on a GPU tracing
+/// 10⁸ vertices a second, days on a CPU core).
+pub const DEFAULT_MAX_WORK: u64 = 100_000_000_000;
 /// Default of `limits.max_pixels`: pixels of all views of a run together, which the renderer
 /// holds at once (10⁸, about 20 GB of CPU accumulators for 2 bands).
 pub const DEFAULT_MAX_PIXELS: u64 = 100_000_000;
@@ -40,6 +44,8 @@ const LIMIT_CEILING: f64 = 4.611_686_018_427_388e18;
 pub struct LimitsDef {
     /// Pixels × spp over every view of every sensor. Default [`DEFAULT_MAX_SAMPLES`].
     pub max_samples: Option<f64>,
+    /// Samples × path vertices over every sensor. Default [`DEFAULT_MAX_WORK`].
+    pub max_work: Option<f64>,
     /// Pixels of all views together. Default [`DEFAULT_MAX_PIXELS`]. One view is also capped at
     /// [`crate::experiment::MAX_VIEW_PIXELS`], which this does not raise.
     pub max_pixels: Option<f64>,
@@ -58,6 +64,8 @@ pub struct LimitsDef {
 pub struct Limits {
     /// Pixels × spp over every view of every sensor.
     pub max_samples: u64,
+    /// Samples × path vertices over every sensor.
+    pub max_work: u64,
     /// Pixels of all views together.
     pub max_pixels: u64,
     /// Triangles of the scene's unique meshes.
@@ -75,6 +83,7 @@ impl Default for Limits {
     fn default() -> Self {
         Limits {
             max_samples: DEFAULT_MAX_SAMPLES,
+            max_work: DEFAULT_MAX_WORK,
             max_pixels: DEFAULT_MAX_PIXELS,
             max_triangles: DEFAULT_MAX_TRIANGLES,
             max_instances: DEFAULT_MAX_INSTANCES,
@@ -104,9 +113,10 @@ impl Limits {
         l
     }
 
-    fn slots<'a>(&'a mut self, d: &LimitsDef) -> [(&'a mut u64, Option<f64>); 6] {
+    fn slots<'a>(&'a mut self, d: &LimitsDef) -> [(&'a mut u64, Option<f64>); 7] {
         [
             (&mut self.max_samples, d.max_samples),
+            (&mut self.max_work, d.max_work),
             (&mut self.max_pixels, d.max_pixels),
             (&mut self.max_triangles, d.max_triangles),
             (&mut self.max_instances, d.max_instances),
@@ -128,6 +138,7 @@ impl Limits {
     pub fn exceeded(&self, key: &str, what: &str, value: u64) -> Option<String> {
         let limit = match key {
             "max_samples" => self.max_samples,
+            "max_work" => self.max_work,
             "max_pixels" => self.max_pixels,
             "max_triangles" => self.max_triangles,
             "max_instances" => self.max_instances,
@@ -142,6 +153,13 @@ impl Limits {
             )
         })
     }
+}
+
+/// The path vertices a sample costs at least: every path runs to `min_depth` vertices before
+/// Russian roulette may end it, plus the vertex where roulette is first drawn, at most
+/// `max_depth` (each vertex is a traced ray and a shadow ray).
+pub fn path_vertices(min_depth: u32, max_depth: u32) -> u64 {
+    u64::from(min_depth.saturating_add(1).min(max_depth).max(1))
 }
 
 fn valid(v: f64) -> bool {
@@ -173,7 +191,12 @@ impl Experiment {
             );
         }
         let what = format!("samples of all sensors at --spp {spp}");
-        match limits.exceeded("max_samples", &what, total) {
+        let pv = path_vertices(self.min_depth, self.max_depth);
+        let work = format!("work (samples of all sensors at --spp {spp} × {pv} path vertices)");
+        match limits
+            .exceeded("max_samples", &what, total)
+            .or_else(|| limits.exceeded("max_work", &work, total.saturating_mul(pv)))
+        {
             None => Ok(()),
             Some(m) => Err(crate::Error::Invalid(crate::Diagnostics(vec![
                 crate::Diagnostic {
@@ -221,11 +244,13 @@ pub(crate) fn check(
     tile: &Tile,
     objects: &[Object],
     sensors: &[Sensor],
+    path_vertices: u64,
 ) {
     if let Some(d) = def {
         let mut probe = Limits::default();
         let names = [
             "max_samples",
+            "max_work",
             "max_pixels",
             "max_triangles",
             "max_instances",
@@ -249,6 +274,13 @@ pub(crate) fn check(
     let (mut all_pixels, mut all_samples) = (0u64, 0u64);
     let mut reported = false;
     for s in sensors {
+        if s.views.is_empty() {
+            v.err(
+                &format!("sensors.{}", s.name),
+                "the sensor has no views: it would render nothing",
+            );
+            reported = true;
+        }
         let Some(per_view) = view_pixels(&s.kind, tile) else {
             continue;
         };
@@ -269,6 +301,13 @@ pub(crate) fn check(
         if let Some(m) = limits.exceeded("max_samples", &what, samples) {
             v.err(&key, m);
             reported = true;
+        } else {
+            let what = format!("work ({shape} × {spp} spp × {path_vertices} path vertices)");
+            let work = samples.saturating_mul(path_vertices);
+            if let Some(m) = limits.exceeded("max_work", &what, work) {
+                v.err(&key, m);
+                reported = true;
+            }
         }
     }
     if !reported {
@@ -277,6 +316,12 @@ pub(crate) fn check(
         }
         if let Some(m) = limits.exceeded("max_samples", "samples of all sensors", all_samples) {
             v.err("sensors", m);
+        } else {
+            let what = format!("work (samples of all sensors × {path_vertices} path vertices)");
+            let work = all_samples.saturating_mul(path_vertices);
+            if let Some(m) = limits.exceeded("max_work", &what, work) {
+                v.err("sensors", m);
+            }
         }
     }
 
@@ -301,17 +346,28 @@ pub(crate) fn check(
             v.err(&format!("{}.placement", o.key), m);
             return;
         }
+        // Leaf counts as `generate` will compute them: their errors (a cloud over its own
+        // triangle budget, a crown of no leaf) are reported now, not after other objects.
         let leaves = match &o.geometry {
-            Geometry::LeafCloud(c) => c
-                .leaf_count()
-                .ok()
-                .map(|n| n.saturating_mul(c.leaf.triangles() as u64)),
-            Geometry::Tree { params, variants } => params.leaf_cloud().ok().and_then(|c| {
-                c.leaf_count().ok().map(|n| {
+            Geometry::LeafCloud(c) => match c.leaf_count() {
+                Ok(n) => Some(n.saturating_mul(c.leaf.triangles() as u64)),
+                Err(e) => {
+                    v.err(&format!("{}.leaf_cloud", o.key), e.to_string());
+                    return;
+                }
+            },
+            Geometry::Tree { params, variants } => match params.leaf_cloud().and_then(|c| {
+                c.leaf_count().map(|n| {
                     n.saturating_mul(c.leaf.triangles() as u64)
                         .saturating_mul(variants.count as u64)
                 })
-            }),
+            }) {
+                Ok(n) => Some(n),
+                Err(e) => {
+                    v.err(&format!("{}.tree", o.key), e.to_string());
+                    return;
+                }
+            },
             _ => None,
         };
         triangles = triangles.saturating_add(leaves.unwrap_or(0));
@@ -355,6 +411,14 @@ mod tests {
         assert!(m.contains("100000001"), "{m}");
         assert!(m.contains("max_pixels = 100000000"), "{m}");
         assert!(m.contains("limits: {max_pixels: N}"), "{m}");
+    }
+
+    #[test]
+    fn a_path_costs_min_depth_plus_one_vertices_at_most_max_depth() {
+        assert_eq!(path_vertices(3, 256), 4);
+        assert_eq!(path_vertices(3, 3), 3);
+        assert_eq!(path_vertices(1, 1), 1);
+        assert_eq!(path_vertices(u32::MAX, u32::MAX), u64::from(u32::MAX));
     }
 
     #[test]
@@ -421,10 +485,28 @@ sensors:
             e.contains("sensors.nadir") && e.contains("max_samples = 1000000000000"),
             "{e}"
         );
+        // 10¹³ samples of at least 4 path vertices each (min_depth 3) are 4·10¹³ of work,
+        // over its default too.
+        let e = errors(&yaml(2, 100, 1_000_000_000, "limits: {max_samples: 1e13}"));
+        assert!(
+            e.contains(
+                "work (1 view(s) × 10000 pixels × 1000000000 spp × 4 path vertices) = \
+                 40000000000000 exceeds the limit max_work = 100000000000"
+            ),
+            "{e}"
+        );
         assert_eq!(
-            errors(&yaml(2, 100, 1_000_000_000, "limits: {max_samples: 1e13}")),
+            errors(&yaml(
+                2,
+                100,
+                1_000_000_000,
+                "limits: {max_samples: 1e13, max_work: 4e13}"
+            )),
             ""
         );
+        // Under the sample budget but over the work budget: 100 pixels × 4.3·10⁹ spp.
+        let e = errors(&yaml(2, 10, u32::MAX, ""));
+        assert!(e.contains("max_work") && !e.contains("max_samples"), "{e}");
         // Instances: 2·10⁷ random crowns.
         let e = errors(&yaml(20_000_000, 10, 1, ""));
         assert!(

@@ -145,6 +145,13 @@ impl LeafCloud {
                 if n > MAX_LEAF_TRIANGLES as f64 {
                     return Err(budget_error(n, &self.leaf));
                 }
+                if n == 0.0 && lai > 0.0 {
+                    return Err(Error::Invalid(format!(
+                        "leaf cloud lai {lai} over a crown cross-section of {:.3} m² gives 0 \
+                         leaves of {leaf_area:.3} m² each: use smaller leaves (or a larger lai)",
+                        self.shape.max_cross_section()
+                    )));
+                }
                 n as u64
             }
             Amount::Count(n) => n,
@@ -240,7 +247,8 @@ pub fn from_leaf_file(path: &Path, offset: [f64; 3], material: u32) -> Result<Me
         path: path.to_path_buf(),
         source,
     };
-    let file = std::fs::File::open(path).map_err(io)?;
+    let file = sylva_scene::input::open_capped(path, sylva_scene::input::MAX_LEAF_FILE_BYTES)
+        .map_err(io)?;
     let reader: Box<dyn Read> = if path.extension().is_some_and(|e| e == "gz") {
         Box::new(flate2::read::MultiGzDecoder::new(file))
     } else {

@@ -38,22 +38,46 @@ fn lookup(map: &MaterialMap, name: Option<&str>, what: &str, path: &Path) -> Res
 
 /// Loads an OBJ file as one mesh, each face's material from `map` by `by` names.
 ///
+/// The file is read once ([`sylva_scene::input::MAX_OBJ_BYTES`] at most), and so is each
+/// `mtllib` library it names.
+///
 /// # Errors
-/// A missing or malformed file, a name missing from `map` (the message names it), or faces
-/// with no material when `by` is [`NameSource::Material`].
+/// A missing or malformed file, a file without faces, a name missing from `map` (the message
+/// names it), or faces with no material when `by` is [`NameSource::Material`] (the message
+/// names the `mtllib` or `usemtl` line at fault).
 pub fn load_obj(path: &Path, map: &MaterialMap, by: NameSource) -> Result<Mesh> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    check_obj(&String::from_utf8_lossy(&bytes), path)?;
+    let bytes = sylva_scene::input::read_capped(path, sylva_scene::input::MAX_OBJ_BYTES).map_err(
+        |source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        },
+    )?;
+    let text = String::from_utf8_lossy(&bytes);
+    let scan = check_obj(&text, path)?;
     let opts = tobj::LoadOptions {
         triangulate: true,
         ignore_points: true,
         ignore_lines: true,
         ..Default::default()
     };
-    let (models, mats) = tobj::load_obj(path, &opts)
+    let base = path.parent().unwrap_or(Path::new("."));
+    // Why each material library could not be loaded: (file as named, message).
+    let mtl_errors = std::cell::RefCell::new(Vec::<(String, String)>::new());
+    let loader = |name: &Path| {
+        let full = base.join(name);
+        let fail = |m: String| {
+            mtl_errors
+                .borrow_mut()
+                .push((name.display().to_string(), m));
+            Err(tobj::LoadError::OpenFileFailed)
+        };
+        match sylva_scene::input::read_capped(&full, sylva_scene::input::MAX_OBJ_BYTES) {
+            Ok(b) => tobj::load_mtl_buf(&mut &b[..])
+                .or_else(|e| fail(format!("{}: {e}", full.display()))),
+            Err(e) => fail(format!("{}: {e}", full.display())),
+        }
+    };
+    let (models, mats) = tobj::load_obj_buf(&mut &bytes[..], &opts, loader)
         .map_err(|e| Error::Invalid(format!("{}: {e}", path.display())))?;
     let mats = mats.unwrap_or_default();
     let mut mesh = Mesh {
@@ -69,6 +93,9 @@ pub fn load_obj(path: &Path, map: &MaterialMap, by: NameSource) -> Result<Mesh> 
                     .material_id
                     .and_then(|i| mats.get(i))
                     .map(|x| x.name.as_str());
+                if name.is_none() && !m.mesh.indices.is_empty() {
+                    return Err(scan.no_material(path, &mats, &mtl_errors.borrow()));
+                }
                 lookup(
                     map,
                     name,
@@ -92,10 +119,73 @@ pub fn load_obj(path: &Path, map: &MaterialMap, by: NameSource) -> Result<Mesh> 
     Ok(mesh)
 }
 
+/// What the OBJ pre-scan saw of materials: the `mtllib` and `usemtl` lines (line, name) and
+/// the first face's line.
+struct ObjScan {
+    mtllib: Vec<(usize, String)>,
+    usemtl: Vec<(usize, String)>,
+    first_face: usize,
+}
+
+impl ObjScan {
+    /// The error for faces that tobj left without a material, naming the line at fault: the
+    /// library that could not be read, the `usemtl` name it lacks, or the faces before any
+    /// `usemtl`.
+    fn no_material(
+        &self,
+        path: &Path,
+        mats: &[tobj::Material],
+        mtl_errors: &[(String, String)],
+    ) -> Error {
+        let at = |line: usize, message: String| Error::Parse {
+            path: path.to_path_buf(),
+            line,
+            message,
+        };
+        if self.mtllib.is_empty() {
+            return at(
+                self.first_face,
+                "faces without a material: the file names no material library (`mtllib`); \
+                 add one, or map group names with `by: group`"
+                    .into(),
+            );
+        }
+        if let Some((name, why)) = mtl_errors.first() {
+            let line = self
+                .mtllib
+                .iter()
+                .find(|(_, n)| n.split_whitespace().any(|f| f == name))
+                .map_or(self.mtllib[0].0, |(l, _)| *l);
+            return at(
+                line,
+                format!("material library `{name}` cannot be read: {why}"),
+            );
+        }
+        let known: Vec<&str> = mats.iter().map(|m| m.name.as_str()).collect();
+        if let Some((line, name)) = self
+            .usemtl
+            .iter()
+            .find(|(_, n)| !known.contains(&n.as_str()))
+        {
+            return at(
+                *line,
+                format!(
+                    "`usemtl {name}`: the material library has no material `{name}` (it has: {})",
+                    known.join(", ")
+                ),
+            );
+        }
+        at(
+            self.first_face,
+            "faces before the first `usemtl` line have no material".into(),
+        )
+    }
+}
+
 /// A line-aware pre-scan of OBJ text for what tobj reports without a line or drops silently:
 /// non-finite vertex coordinates, faces of fewer than 3 vertices, and vertex indices out of
 /// range (0, past the last vertex, or relative before the first).
-fn check_obj(text: &str, path: &Path) -> Result<()> {
+fn check_obj(text: &str, path: &Path) -> Result<ObjScan> {
     let err = |line: usize, message: String| Error::Parse {
         path: path.to_path_buf(),
         line,
@@ -110,22 +200,39 @@ fn check_obj(text: &str, path: &Path) -> Result<()> {
         .filter(|l| is_element(l.trim_start(), "v"))
         .count();
     let mut seen = 0usize;
+    let mut scan = ObjScan {
+        mtllib: Vec::new(),
+        usemtl: Vec::new(),
+        first_face: 0,
+    };
+    let mut lines = 0;
     for (i, raw) in text.lines().enumerate() {
         let line = i + 1;
+        lines = line;
         let l = raw.split('#').next().unwrap_or("").trim();
         if is_element(l, "v") {
             seen += 1;
             for (axis, tok) in ["x", "y", "z"].iter().zip(l[1..].split_whitespace()) {
                 if let Ok(v) = tok.parse::<f64>() {
-                    if !(v as f32).is_finite() {
+                    if !v.is_finite() {
                         return Err(err(
                             line,
                             format!("vertex {seen}: {axis} = `{tok}` is not a finite number"),
                         ));
                     }
+                    sylva_scene::range::MODEL_COORDINATE
+                        .check(v)
+                        .map_err(|m| err(line, format!("vertex {seen}: {axis} = `{tok}`: {m}")))?;
                 }
             }
+        } else if is_element(l, "mtllib") {
+            scan.mtllib.push((line, l[6..].trim().to_string()));
+        } else if is_element(l, "usemtl") {
+            scan.usemtl.push((line, l[6..].trim().to_string()));
         } else if is_element(l, "f") {
+            if scan.first_face == 0 {
+                scan.first_face = line;
+            }
             let refs: Vec<&str> = l[1..].split_whitespace().collect();
             if refs.len() < 3 {
                 return Err(err(
@@ -168,7 +275,21 @@ fn check_obj(text: &str, path: &Path) -> Result<()> {
             }
         }
     }
-    Ok(())
+    if scan.first_face == 0 {
+        return Err(err(
+            lines.max(1),
+            format!(
+                "the file has no faces (`f` lines), so no triangles: {} (a model needs at \
+                 least one face)",
+                if lines == 0 {
+                    "it is empty".to_string()
+                } else {
+                    format!("{total} vertices in {lines} lines")
+                }
+            ),
+        ));
+    }
+    Ok(scan)
 }
 
 fn stem(path: &Path) -> String {
@@ -277,10 +398,12 @@ const MAX_GLTF_NODE_VISITS: usize = 1_000_000;
 /// buffer views, buffers, meshes, materials, nodes and scenes, and every external buffer file.
 fn import_gltf(path: &Path) -> Result<(gltf::Document, Vec<gltf::buffer::Data>)> {
     let bad = |m: String| Error::Invalid(format!("{}: {m}", path.display()));
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let bytes = sylva_scene::input::read_capped(path, sylva_scene::input::MAX_GLTF_BYTES).map_err(
+        |source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        },
+    )?;
     let gltf::Gltf { document, blob } =
         gltf::Gltf::from_slice_without_validation(&bytes).map_err(|e| bad(e.to_string()))?;
     let root = document.into_json();
@@ -292,12 +415,14 @@ fn import_gltf(path: &Path) -> Result<(gltf::Document, Vec<gltf::buffer::Data>)>
                 continue;
             }
             let file = base.join(uri);
-            if !file.is_file() {
+            if !file.exists() {
                 return Err(bad(format!(
                     "buffer {i} is the file `{uri}`, which does not exist (looked for {})",
                     file.display()
                 )));
             }
+            sylva_scene::input::check_file(&file, sylva_scene::input::MAX_GLTF_BYTES)
+                .map_err(|e| bad(format!("buffer {i} (`{uri}`): {} {e}", file.display())))?;
         }
     }
     // The gltf crate's validation indexes arrays unchecked in places (gltf-json 1.4.1,

@@ -11,7 +11,9 @@ use std::path::Path;
 pub use csv::CSV_COLUMNS;
 pub use random::MAX_CONSECUTIVE_FAILURES;
 pub use rows::{Region, Rows};
-pub use tree_list::{from_dart_objects, from_less_instances};
+pub use tree_list::{
+    from_dart_objects, from_dart_objects_limited, from_less_instances, from_less_instances_limited,
+};
 
 /// One placed object: its origin and optional per-object attributes.
 #[derive(Clone, Debug, PartialEq, Default)]
@@ -73,7 +75,24 @@ pub fn random(
 /// # Errors
 /// Missing file, missing x or y column, or a malformed number (names file, line and column).
 pub fn from_csv(path: &Path) -> Result<Vec<Placed>> {
-    csv::from_csv(path)
+    csv::from_csv(path, u64::MAX)
+}
+
+/// [`from_csv`], refusing more than `max_rows` rows as it reads them (the instance budget,
+/// checked before the rows take memory).
+///
+/// # Errors
+/// As [`from_csv`], and more than `max_rows` rows (names the first row over it).
+pub fn from_csv_limited(path: &Path, max_rows: u64) -> Result<Vec<Placed>> {
+    csv::from_csv(path, max_rows)
+}
+
+/// The message for a tree list with more than `max_rows` rows.
+fn too_many_rows(max_rows: u64) -> String {
+    format!(
+        "more than {max_rows} rows exceeds the limit max_instances = {max_rows} (raise it with \
+         `limits: {{max_instances: N}}` at the top of the experiment)"
+    )
 }
 
 /// Plants in crop rows over a region (see [`Rows`]), seeded jitter and rotation; rows run

@@ -102,6 +102,44 @@ impl Dem {
     }
 }
 
+/// Why the distinct points `p` (x, y; heights ignored) span no area, if they do not: fewer
+/// than 3, all at one (x, y), or all on one line. Checked in O(n) before triangulating,
+/// because the Delaunay triangulation of many collinear points takes quadratic time.
+///
+/// "On one line" allows the rounding of coordinates: a point counts as off the line through
+/// the two points farthest apart when its distance from it exceeds 10⁻⁹ of their distance.
+pub fn degenerate(p: &[[f64; 3]]) -> Option<String> {
+    if p.len() < 3 {
+        return Some(format!("fewer than 3 points ({})", p.len()));
+    }
+    let d2 = |a: &[f64; 3], b: &[f64; 3]| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2);
+    // The two points farthest apart, approximately: the farthest from the first, then the
+    // farthest from that one.
+    let far = |from: &[f64; 3]| {
+        p.iter()
+            .max_by(|a, b| d2(from, a).total_cmp(&d2(from, b)))
+            .expect("at least 3 points")
+    };
+    let a = far(&p[0]);
+    let b = far(a);
+    let len2 = d2(a, b);
+    if len2 == 0.0 {
+        return Some(format!("all lie at ({}, {})", a[0], a[1]));
+    }
+    let (ux, uy) = (b[0] - a[0], b[1] - a[1]);
+    // |cross| / |ab| is the distance from the line; compare squares to avoid the root.
+    let off = p.iter().any(|q| {
+        let cross = ux * (q[1] - a[1]) - uy * (q[0] - a[0]);
+        cross * cross > 1e-18 * len2 * len2
+    });
+    (!off).then(|| {
+        format!(
+            "all lie on a line, from ({}, {}) to ({}, {})",
+            a[0], a[1], b[0], b[1]
+        )
+    })
+}
+
 /// A triangulated irregular network (TIN) of ground points.
 pub struct Terrain {
     name: String,
@@ -143,6 +181,12 @@ impl Terrain {
             return Err(Error::Invalid(format!(
                 "{name}: two points at ({}, {}) have different heights {} and {}",
                 w[0][0], w[0][1], w[0][2], w[1][2]
+            )));
+        }
+        if let Some(why) = degenerate(&sorted) {
+            return Err(Error::Invalid(format!(
+                "{name}: {} points give no triangle: {why}; a DEM needs points that span an area",
+                sorted.len()
             )));
         }
         let verts: Vec<GroundPoint> = sorted

@@ -194,10 +194,13 @@ pub fn read(path: &Path) -> Result<Scene> {
 /// # Errors
 /// As [`read()`].
 pub fn read_with_provenance(path: &Path) -> Result<(Scene, Option<Provenance>)> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let bytes =
+        crate::input::read_capped(path, crate::input::MAX_SCENE_BYTES).map_err(|source| {
+            Error::Io {
+                path: path.to_path_buf(),
+                source,
+            }
+        })?;
     decode(&bytes).map_err(|reason| Error::Format {
         path: path.to_path_buf(),
         reason,

@@ -11,9 +11,11 @@
 mod crs;
 mod error;
 pub mod glb;
+pub mod input;
 pub mod local;
 mod material;
 mod mesh;
+pub mod range;
 mod scene;
 mod stats;
 mod tile;

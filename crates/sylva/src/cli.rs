@@ -214,8 +214,8 @@ pub struct RenderArgs {
     /// Samples per pixel for every sensor, instead of each sensor's `spp` (at least 1).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     pub spp: Option<u32>,
-    /// CPU threads (default: all cores).
-    #[arg(long)]
+    /// CPU threads (default: all cores; 1 to 1024).
+    #[arg(long, value_parser = threads)]
     pub threads: Option<usize>,
     /// Progress: a bar on a terminal, plain lines elsewhere (a log, a pipe: the first and last
     /// of each stage, one per tenth at most every 10 s between), or always bar, lines or none.
@@ -224,4 +224,21 @@ pub struct RenderArgs {
     /// No progress (`--progress none`).
     #[arg(short, long)]
     pub quiet: bool,
+}
+
+/// Parses `--threads`: a whole number from 1 to [`sylva_cpu::MAX_THREADS`] (thousands of
+/// threads only slow the render down, and a huge pool can exhaust the system).
+fn threads(s: &str) -> Result<usize, String> {
+    let n: usize = s
+        .parse()
+        .map_err(|_| format!("`{s}` is not a whole number of threads"))?;
+    if (1..=sylva_cpu::MAX_THREADS).contains(&n) {
+        Ok(n)
+    } else {
+        Err(format!(
+            "{n} is not in 1..={} (the machine has {} logical cores)",
+            sylva_cpu::MAX_THREADS,
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        ))
+    }
 }

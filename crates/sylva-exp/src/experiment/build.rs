@@ -431,10 +431,12 @@ impl Experiment {
                 continue;
             }
             let e = |e| self.gen_err(obj, "placement.file", e);
+            // Rows count against the instance budget as they are read.
+            let max = self.limits().max_instances;
             let mut placed = match l.format {
-                ListFormat::Csv => placement::from_csv(&l.path),
-                ListFormat::Less => placement::from_less_instances(&l.path, l.corner),
-                ListFormat::Dart => placement::from_dart_objects(&l.path, l.corner),
+                ListFormat::Csv => placement::from_csv_limited(&l.path, max),
+                ListFormat::Less => placement::from_less_instances_limited(&l.path, l.corner, max),
+                ListFormat::Dart => placement::from_dart_objects_limited(&l.path, l.corner, max),
             }
             .map_err(e)?;
             if let Some(b) = xy_bounds(placed.iter().map(|p| p.xy)) {
@@ -455,7 +457,8 @@ impl Experiment {
             for p in &mut placed {
                 localize(p, origin, tile);
             }
-            let lines = std::fs::read_to_string(&l.path)
+            let cap = sylva_scene::input::MAX_TREE_LIST_BYTES;
+            let lines = sylva_scene::input::read_text_capped(&l.path, cap)
                 .map(|t| row_lines(&t, l.format))
                 .unwrap_or_default();
             let lines = if lines.len() == placed.len() {

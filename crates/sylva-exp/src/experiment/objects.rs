@@ -3,7 +3,7 @@
 
 use super::{
     sweep_labels, Geometry, ModelFormat, ModelGeometry, Placement, TreeList, Validator, Variants,
-    MAX_SWEEP_VIEWS, MAX_VARIANTS,
+    MAX_VARIANTS,
 };
 use crate::schema::{
     AssignDef, CornDef, CrownFormDef, ListFormat, LsystemDef, ModelDef, ModelNames, ObjectDef,
@@ -491,14 +491,13 @@ impl Validator<'_> {
         if !ok {
             return (Vec::new(), false);
         }
-        let n = ((stop - start) / step + 1e-9).floor() as usize + 1;
-        if n > MAX_SWEEP_VIEWS {
-            self.err(
-                &zkey,
-                format!("{n} views exceed the limit of {MAX_SWEEP_VIEWS} per sweep"),
-            );
-            return (Vec::new(), false);
-        }
+        let n = match super::sensors::sweep_count(start, stop, step) {
+            Ok(n) => n,
+            Err(m) => {
+                self.err(&zkey, m);
+                return (Vec::new(), false);
+            }
+        };
         let zs: Vec<f64> = (0..n).map(|k| start + k as f64 * step).collect();
         let azimuth = z.azimuth.rem_euclid(360.0);
         let views = zs

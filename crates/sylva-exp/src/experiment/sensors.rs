@@ -385,14 +385,13 @@ impl Validator<'_> {
         if !zok {
             return None;
         }
-        let n = ((stop - start) / step + 1e-9).floor() as usize + 1;
-        if n > MAX_SWEEP_VIEWS {
-            self.err(
-                zkey,
-                format!("{n} views exceed the limit of {MAX_SWEEP_VIEWS} per sweep"),
-            );
-            return None;
-        }
+        let n = match sweep_count(start, stop, step) {
+            Ok(n) => n,
+            Err(m) => {
+                self.err(zkey, m);
+                return None;
+            }
+        };
         let zs: Vec<f64> = (0..n).map(|k| start + k as f64 * step).collect();
         let labels = sweep_labels(&zs);
         Some(
@@ -459,16 +458,21 @@ impl Validator<'_> {
                 k.max(0.0) * zs
             }
         };
-        let nz = (max_z / zs + 1e-9).floor() as u64 + 1;
-        let na = (360.0 / az - 1e-9).ceil().max(1.0) as u64;
-        let total = 1 + (nz - 1).saturating_mul(na);
-        if total > MAX_SWEEP_VIEWS as u64 {
+        // Counted in f64 before any view is made: a tiny step gives a count beyond u64.
+        let nz = (max_z / zs + 1e-9).floor() + 1.0;
+        let na = (360.0 / az - 1e-9).ceil().max(1.0);
+        let total = 1.0 + (nz - 1.0) * na;
+        if total.is_nan() || total > MAX_SWEEP_VIEWS as f64 {
             self.err(
                 hkey,
-                format!("{total} directions exceed the limit of {MAX_SWEEP_VIEWS}"),
+                format!(
+                    "{} directions exceed the limit of {MAX_SWEEP_VIEWS}",
+                    count_text(total)
+                ),
             );
             return None;
         }
+        let (nz, na) = (nz as u64, na as u64);
         let mut views = Vec::new();
         for iz in 0..nz {
             let z = iz as f64 * zs;
@@ -717,6 +721,33 @@ impl Validator<'_> {
                 ))
             }
         }
+    }
+}
+
+/// Views of a zenith sweep from `start` to `stop` by `step` (degrees; the caller has checked
+/// that they are finite, `start ≤ stop` and `step > 0`), counted in f64 before any view is
+/// made, so that a tiny step is refused instead of overflowing the count.
+///
+/// # Errors
+/// A message when the count exceeds [`MAX_SWEEP_VIEWS`].
+pub(crate) fn sweep_count(start: f64, stop: f64, step: f64) -> Result<usize, String> {
+    let n = ((stop - start) / step + 1e-9).floor() + 1.0;
+    if n <= MAX_SWEEP_VIEWS as f64 {
+        Ok(n as usize)
+    } else {
+        Err(format!(
+            "{} views exceed the limit of {MAX_SWEEP_VIEWS} per sweep (step {step})",
+            count_text(n)
+        ))
+    }
+}
+
+/// A count in f64 as text: whole up to 10¹⁵, else in exponent form.
+fn count_text(n: f64) -> String {
+    if n < 1e15 {
+        format!("{n}")
+    } else {
+        format!("{n:e}")
     }
 }
 

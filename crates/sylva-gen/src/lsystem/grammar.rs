@@ -139,10 +139,12 @@ impl Grammar {
     /// # Errors
     /// A missing file, or [`Error::Grammar`] naming the file, line and column.
     pub fn from_file(path: &std::path::Path) -> Result<Grammar> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text =
+            sylva_scene::input::read_text_capped(path, sylva_scene::input::MAX_GRAMMAR_BYTES)
+                .map_err(|source| Error::Io {
+                    path: path.to_path_buf(),
+                    source,
+                })?;
         Grammar::parse(&text, &path.display().to_string())
     }
 

@@ -3,6 +3,7 @@
 use super::Placed;
 use crate::{Error, Result};
 use std::path::Path;
+use sylva_scene::range::{self, Range};
 
 /// The columns a tree-list CSV may name (case-insensitive; others are ignored).
 pub const CSV_COLUMNS: [&str; 8] = [
@@ -16,16 +17,33 @@ pub const CSV_COLUMNS: [&str; 8] = [
     "species",
 ];
 
-pub(super) fn from_csv(path: &Path) -> Result<Vec<Placed>> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    parse_csv(&text, path)
+/// The range rule of each column ([`CSV_COLUMNS`] order; `species` is text).
+const RANGES: [Option<Range>; 8] = [
+    Some(range::WORLD_XY),
+    Some(range::WORLD_XY),
+    Some(range::WORLD_Z),
+    Some(range::ANGLE_DEG),
+    Some(range::SCALE),
+    Some(range::SIZE),
+    Some(range::SIZE),
+    None,
+];
+
+/// The columns that must be positive (`scale`, `height`, `crown_diameter`).
+const POSITIVE: [usize; 3] = [4, 5, 6];
+
+pub(super) fn from_csv(path: &Path, max_rows: u64) -> Result<Vec<Placed>> {
+    let text = sylva_scene::input::read_text_capped(path, sylva_scene::input::MAX_TREE_LIST_BYTES)
+        .map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    parse_csv(&text, path, max_rows)
 }
 
-/// Parses CSV text (see [`super::from_csv`]); `path` only names the source in errors.
-pub(crate) fn parse_csv(text: &str, path: &Path) -> Result<Vec<Placed>> {
+/// Parses CSV text (see [`super::from_csv`]), refusing more than `max_rows` rows as it reads
+/// them and a header without rows; `path` only names the source in errors.
+pub(crate) fn parse_csv(text: &str, path: &Path, max_rows: u64) -> Result<Vec<Placed>> {
     let err = |line: usize, message: String| Error::Parse {
         path: path.to_path_buf(),
         line,
@@ -65,6 +83,9 @@ pub(crate) fn parse_csv(text: &str, path: &Path) -> Result<Vec<Placed>> {
     }
     let mut out = Vec::new();
     for (line, text) in lines {
+        if out.len() as u64 >= max_rows {
+            return Err(err(line, super::too_many_rows(max_rows)));
+        }
         let fields: Vec<&str> = split(text).collect();
         if fields.len() != names.len() {
             return Err(err(
@@ -96,17 +117,23 @@ pub(crate) fn parse_csv(text: &str, path: &Path) -> Result<Vec<Placed>> {
                         ),
                     )
                 })?;
-            // Scenes hold single-precision coordinates: a value beyond f32 would become ∞.
-            if !(v as f32).is_finite() {
+            if POSITIVE.contains(&c) && v <= 0.0 {
                 return Err(err(
                     line,
                     format!(
-                        "column {} (`{}`): `{f}` is not finite in single precision (the scene's \
-                         coordinates are f32, at most ±3.4e38)",
+                        "column {} (`{}`) must be positive, got {v}",
                         k + 1,
                         CSV_COLUMNS[c]
                     ),
                 ));
+            }
+            if let Some(r) = RANGES[c] {
+                r.check(v).map_err(|m| {
+                    err(
+                        line,
+                        format!("column {} (`{}`): {m}", k + 1, CSV_COLUMNS[c]),
+                    )
+                })?;
             }
             Ok(Some(v))
         };
@@ -122,30 +149,23 @@ pub(crate) fn parse_csv(text: &str, path: &Path) -> Result<Vec<Placed>> {
                 )
             })
         };
-        let positive = |c: usize| -> Result<Option<f64>> {
-            match num(c)? {
-                Some(v) if v <= 0.0 => Err(err(
-                    line,
-                    format!(
-                        "column {} (`{}`) must be positive, got {v}",
-                        col[c].unwrap_or(0) + 1,
-                        CSV_COLUMNS[c]
-                    ),
-                )),
-                v => Ok(v),
-            }
-        };
         out.push(Placed {
             xy: [required(0)?, required(1)?],
             z: num(2)?,
             rotation_deg: num(3)?.unwrap_or(0.0),
-            scale: positive(4)?.unwrap_or(1.0),
-            height: positive(5)?,
-            crown_diameter: positive(6)?,
+            scale: num(4)?.unwrap_or(1.0),
+            height: num(5)?,
+            crown_diameter: num(6)?,
             species: col[7]
                 .map(|k| fields[k].to_string())
                 .filter(|s| !s.is_empty()),
         });
+    }
+    if out.is_empty() {
+        return Err(err(
+            header_line,
+            "the tree list has a header but no rows: it places nothing".into(),
+        ));
     }
     Ok(out)
 }

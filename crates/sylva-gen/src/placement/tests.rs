@@ -342,11 +342,46 @@ fn csv_values_must_fit_single_precision() {
     let p = write(&dir, "trees.csv", "x,y\n1,2\n1e300,3\n");
     let e = from_csv(&p).unwrap_err().to_string();
     assert!(
-        e.contains("trees.csv:3: column 1 (`x`): `1e300` is not finite in single precision"),
+        e.contains("trees.csv:3: column 1 (`x`): 1e300 is outside the range of a world x"),
         "{e}"
     );
-    let p = write(&dir, "ok.csv", "x,y\n3e38,-3e38\n");
-    assert_eq!(from_csv(&p).unwrap()[0].xy, [3e38, -3e38]);
+    let p = write(&dir, "ok.csv", "x,y\n1e8,-1e8\n");
+    assert_eq!(from_csv(&p).unwrap()[0].xy, [1e8, -1e8]);
+    let e = from_csv(&write(&dir, "s.csv", "x,y,scale\n1,2,1e30\n"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("s.csv:2: column 3 (`scale`): 1e30 is outside the range of a scale"),
+        "{e}"
+    );
+}
+
+#[test]
+fn tree_lists_count_rows_against_the_budget_and_need_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(&dir, "t.csv", "x,y\n1,1\n2,2\n3,3\n");
+    assert_eq!(from_csv_limited(&p, 3).unwrap().len(), 3);
+    let e = from_csv_limited(&p, 2).unwrap_err().to_string();
+    assert!(
+        e.contains("t.csv:4: more than 2 rows") && e.contains("max_instances"),
+        "{e}"
+    );
+    let e = from_csv(&write(&dir, "h.csv", "x,y\n# none\n"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("h.csv:1: the tree list has a header but no rows"),
+        "{e}"
+    );
+    let l = write(&dir, "i.txt", "a 1 2 0\nb 1 2 0\n");
+    let e = from_less_instances_limited(&l, [0.0; 2], 1)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("i.txt:2: more than 1 rows"), "{e}");
+    let e = from_dart_objects(&write(&dir, "d.txt", "# empty\n"), [0.0; 2])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("d.txt:1: the tree list has no rows"), "{e}");
 }
 
 #[test]

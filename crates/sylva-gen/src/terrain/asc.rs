@@ -2,6 +2,7 @@
 
 use crate::{Error, Result};
 use std::path::Path;
+use sylva_scene::range;
 
 /// Reads an ESRI ASCII grid as points at the cell centres (x east, y north, z height).
 ///
@@ -53,7 +54,8 @@ fn short(v: f64) -> String {
 /// As [`read_asc`], and a header of more than `max_cells` cells (the message says how to
 /// raise the limit).
 pub fn read_asc_limited(path: &Path, max_cells: u64) -> Result<Vec<[f64; 3]>> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+    let text = sylva_scene::input::read_text_capped(path, sylva_scene::input::MAX_DEM_TEXT_BYTES)
+        .map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;
@@ -85,7 +87,12 @@ pub fn read_asc_limited(path: &Path, max_cells: u64) -> Result<Vec<[f64; 3]>> {
                 format!("header `{key}` must be a finite number, not {value}"),
             ));
         }
-        header.insert(key, (value, i + 1));
+        if let Some((_, first)) = header.insert(key.clone(), (value, i + 1)) {
+            return Err(err(
+                i + 1,
+                format!("header `{key}` appears twice (first on line {first})"),
+            ));
+        }
         lines.next();
     }
     let get = |k: &str| header.get(k).map(|&(v, _)| v);
@@ -143,6 +150,55 @@ pub fn read_asc_limited(path: &Path, max_cells: u64) -> Result<Vec<[f64; 3]>> {
             ))
         }
     };
+    // The representable world: the cells, and the grid's corners, within their ranges.
+    let at = |a: &str, b: &str| {
+        if header.contains_key(a) {
+            line_of(a)
+        } else {
+            line_of(b)
+        }
+    };
+    let cell_line = at("cellsize", "dx");
+    for (what, v, r, line) in [
+        (
+            "header `cellsize` (or `dx`)",
+            dx,
+            range::DEM_CELL,
+            cell_line,
+        ),
+        (
+            "header `cellsize` (or `dy`)",
+            dy,
+            range::DEM_CELL,
+            at("cellsize", "dy"),
+        ),
+        (
+            "header `xllcorner`",
+            x0,
+            range::WORLD_XY,
+            at("xllcorner", "xllcenter"),
+        ),
+        (
+            "header `yllcorner`",
+            y0,
+            range::WORLD_XY,
+            at("yllcorner", "yllcenter"),
+        ),
+        (
+            "the grid's east edge",
+            x0 + ncols as f64 * dx,
+            range::WORLD_XY,
+            cell_line,
+        ),
+        (
+            "the grid's north edge",
+            y0 + nrows as f64 * dy,
+            range::WORLD_XY,
+            cell_line,
+        ),
+    ] {
+        r.check(v).map_err(|m| err(line, format!("{what}: {m}")))?;
+    }
     let nodata = get("nodata_value");
     // Count the values before taking memory for them: a header that promises more than the
     // file holds is an error, not an allocation.
@@ -201,6 +257,12 @@ pub fn read_asc_limited(path: &Path, max_cells: u64) -> Result<Vec<[f64; 3]>> {
                     ),
                 ));
             }
+            range::WORLD_Z.check(z).map_err(|m| {
+                err(
+                    i + 1,
+                    format!("height at row {} column {}: {m}", r + 1, c + 1),
+                )
+            })?;
             points.push([x0 + c as f64 * dx, y0 + (nrows - 1 - r) as f64 * dy, z]);
         }
     }

@@ -3,6 +3,7 @@
 
 use crate::{Error, Result};
 use std::path::Path;
+use sylva_scene::range;
 use tiff::decoder::{Decoder, DecodingResult};
 use tiff::tags::Tag;
 
@@ -61,10 +62,11 @@ pub fn geokeys_epsg(keys: &[u16]) -> Option<u32> {
 /// # Errors
 /// As [`read_geotiff_limited`].
 pub fn read_geotiff_with_crs(path: &Path, max_cells: u64) -> Result<(Vec<[f64; 3]>, Option<u32>)> {
-    let file = std::fs::File::open(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let file = sylva_scene::input::open_capped(path, sylva_scene::input::MAX_DEM_TIFF_BYTES)
+        .map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
     let bad = |m: String| Error::Invalid(format!("{}: {m}", path.display()));
     let mut dec =
         Decoder::new(std::io::BufReader::new(file)).map_err(|e| bad(format!("not a TIFF: {e}")))?;
@@ -96,11 +98,52 @@ pub fn read_geotiff_with_crs(path: &Path, max_cells: u64) -> Result<(Vec<[f64; 3
         .unwrap_or_default();
     let pixel_is_point = geokey(&keys, RASTER_TYPE) == Some(2);
     let epsg = geokeys_epsg(&keys);
-    let nodata: Option<f64> = dec
-        .get_tag(Tag::GdalNodata)
-        .ok()
-        .and_then(|v| v.into_string().ok())
-        .and_then(|s| s.trim_matches(char::from(0)).trim().parse().ok());
+    // GDAL_NODATA (42113) is ASCII text; one that is not a number would silently mark no
+    // cell, so it is an error.
+    let nodata: Option<f64> = match dec.get_tag(Tag::GdalNodata).ok() {
+        None => None,
+        Some(v) => {
+            let text = v.into_string().map_err(|_| {
+                bad(
+                    "the GDAL_NODATA tag (42113) is not text: cannot tell which cells are holes"
+                        .into(),
+                )
+            })?;
+            let t = text.trim_matches(char::from(0)).trim();
+            Some(t.parse::<f64>().map_err(|_| {
+                bad(format!(
+                    "the GDAL_NODATA tag (42113) is `{t}`, not a number: cannot tell which \
+                     cells are holes"
+                ))
+            })?)
+        }
+    };
+    for (what, v, r) in [
+        (
+            "pixel width (ModelPixelScaleTag)",
+            scale[0],
+            range::DEM_CELL,
+        ),
+        (
+            "pixel height (ModelPixelScaleTag)",
+            scale[1],
+            range::DEM_CELL,
+        ),
+        ("tie point x (ModelTiepointTag)", tie[3], range::WORLD_XY),
+        ("tie point y (ModelTiepointTag)", tie[4], range::WORLD_XY),
+        (
+            "east edge",
+            tie[3] + f64::from(w) * scale[0],
+            range::WORLD_XY,
+        ),
+        (
+            "south edge",
+            tie[4] - f64::from(h) * scale[1],
+            range::WORLD_XY,
+        ),
+    ] {
+        r.check(v).map_err(|m| bad(format!("{what}: {m}")))?;
+    }
     let data: Vec<f64> = match dec
         .read_image()
         .map_err(|e| bad(format!("cannot decode the {w} × {h} image: {e}")))?
@@ -139,6 +182,9 @@ pub fn read_geotiff_with_crs(path: &Path, max_cells: u64) -> Result<(Vec<[f64; 3
                     c + 1
                 )));
             }
+            range::WORLD_Z
+                .check(z)
+                .map_err(|m| bad(format!("height at row {} column {}: {m}", r + 1, c + 1)))?;
             let x = tie[3] + (c as f64 + half - tie[0]) * sx;
             let y = tie[4] - (r as f64 + half - tie[1]) * sy;
             points.push([x, y, z]);

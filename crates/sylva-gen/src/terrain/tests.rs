@@ -430,3 +430,38 @@ fn geotiff_over_the_cell_budget_is_refused_before_decoding() {
         "{e}"
     );
 }
+
+#[test]
+fn degenerate_point_sets_are_found_before_triangulating() {
+    // A million collinear points (which the triangulation takes quadratic time over): refused
+    // by the linear pre-check, with the line's ends.
+    let line: Vec<[f64; 3]> = (0..1_000_000)
+        .map(|i| [f64::from(i), 2.0 * f64::from(i), 1.0])
+        .collect();
+    let e = Terrain::from_points(&line, "dem.xyz")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("1000000 points give no triangle: all lie on a line, from"),
+        "{e}"
+    );
+    assert!(e.contains("(999999, 1999998)"), "{e}");
+    // All at one (x, y) with one height: one distinct point.
+    let same = vec![[3.0, 4.0, 1.0]; 10];
+    let e = Terrain::from_points(&same, "p").unwrap_err().to_string();
+    assert!(e.contains("fewer than 3 points (1)"), "{e}");
+    assert_eq!(
+        super::degenerate(&[[3.0, 4.0, 1.0], [3.0, 4.0, 2.0], [3.0, 4.0, 3.0]]),
+        Some("all lie at (3, 4)".into())
+    );
+    // One point off the line by a millimetre over a kilometre spans an area.
+    let mut bent: Vec<[f64; 3]> = (0..=1000).map(|i| [f64::from(i), 0.0, 0.0]).collect();
+    assert!(super::degenerate(&bent).is_some());
+    bent.push([500.0, 1e-3, 0.0]);
+    assert_eq!(super::degenerate(&bent), None);
+    // Rounding noise far below the 1e-9 tolerance is still a line.
+    let noisy: Vec<[f64; 3]> = (0..100)
+        .map(|i| [0.1 * f64::from(i), 0.3 * f64::from(i), 0.0])
+        .collect();
+    assert!(super::degenerate(&noisy).is_some());
+}

@@ -2,6 +2,7 @@
 
 use crate::{Error, Result};
 use std::path::Path;
+use sylva_scene::range;
 
 /// Reads points `x y z` (extra columns ignored), separated by commas, semicolons, tabs or
 /// spaces; blank lines and `#` comments are skipped, and so is a first line that is not
@@ -21,7 +22,8 @@ pub fn read_xyz(path: &Path) -> Result<Vec<[f64; 3]>> {
 /// As [`read_xyz`], and a file of more than `max_points` points (the message says how to
 /// raise the limit).
 pub fn read_xyz_limited(path: &Path, max_points: u64) -> Result<Vec<[f64; 3]>> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+    let text = sylva_scene::input::read_text_capped(path, sylva_scene::input::MAX_DEM_TEXT_BYTES)
+        .map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;
@@ -46,7 +48,11 @@ pub fn read_xyz_limited(path: &Path, max_points: u64) -> Result<Vec<[f64; 3]>> {
         let is_first = std::mem::replace(&mut first, false);
         match nums[..] {
             [Some(x), Some(y), Some(z)] => {
-                for (name, v) in [("x", x), ("y", y), ("height", z)] {
+                for (name, v, r) in [
+                    ("x", x, range::WORLD_XY),
+                    ("y", y, range::WORLD_XY),
+                    ("height", z, range::WORLD_Z),
+                ] {
                     if !v.is_finite() {
                         return Err(err(
                             i + 1,
@@ -56,6 +62,7 @@ pub fn read_xyz_limited(path: &Path, max_points: u64) -> Result<Vec<[f64; 3]>> {
                             ),
                         ));
                     }
+                    r.check(v).map_err(|m| err(i + 1, format!("{name}: {m}")))?;
                 }
                 if points.len() as u64 >= max_points {
                     return Err(err(
