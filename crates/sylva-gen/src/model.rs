@@ -360,9 +360,19 @@ pub fn load_gltf(
                     )?,
                     NameSource::Group => lookup(map, m.name(), "a mesh", path)?,
                 };
+                let what = format!("mesh {} `{}`", m.index(), m.name().unwrap_or("?"));
+                let bad =
+                    |msg: String| Error::Invalid(format!("{}: {what}: {msg}", path.display()));
+                let Some(pa) = prim.get(&gltf::Semantic::Positions) else {
+                    return Err(bad("a primitive has no POSITION attribute".into()));
+                };
+                check_accessor(&pa, &buffers, "POSITION", true).map_err(bad)?;
+                if let Some(ia) = prim.indices() {
+                    check_accessor(&ia, &buffers, "indices", false).map_err(bad)?;
+                }
                 let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
                 let Some(pos) = reader.read_positions() else {
-                    continue;
+                    return Err(bad("the POSITION accessor cannot be read".into()));
                 };
                 let base = mesh.positions.len() as u32;
                 mesh.positions
@@ -387,6 +397,75 @@ pub fn load_gltf(
         stack.extend(node.children().map(|c| (c, world)));
     }
     Ok(mesh)
+}
+
+/// Checks an accessor before it is read: its type (POSITION: VEC3 of FLOAT; indices: SCALAR
+/// of UNSIGNED_BYTE, _SHORT or _INT), and that its elements lie inside its buffer view and the
+/// view inside its buffer's data, so that a file whose counts, offsets or lengths lie is an
+/// error naming them instead of an empty or truncated mesh.
+fn check_accessor(
+    acc: &gltf::Accessor<'_>,
+    buffers: &[gltf::buffer::Data],
+    what: &str,
+    position: bool,
+) -> std::result::Result<(), String> {
+    use gltf::accessor::{DataType, Dimensions};
+    let name = format!("{what} accessor {}", acc.index());
+    let (dims, ty) = (acc.dimensions(), acc.data_type());
+    let ok = if position {
+        dims == Dimensions::Vec3 && ty == DataType::F32
+    } else {
+        dims == Dimensions::Scalar && matches!(ty, DataType::U8 | DataType::U16 | DataType::U32)
+    };
+    if !ok {
+        let want = if position {
+            "VEC3 of FLOAT"
+        } else {
+            "SCALAR of UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT"
+        };
+        return Err(format!("{name} is {dims:?} of {ty:?}, expected {want}"));
+    }
+    if acc.sparse().is_some() {
+        return Err(format!("{name} is sparse, which Sylva does not read"));
+    }
+    let Some(view) = acc.view() else {
+        return Err(format!("{name} has no buffer view"));
+    };
+    let size = acc.size();
+    let stride = view.stride().unwrap_or(size);
+    let count = acc.count();
+    if count == 0 {
+        return Err(format!("{name} has no elements (count 0)"));
+    }
+    let need = (count - 1)
+        .checked_mul(stride)
+        .and_then(|n| n.checked_add(size))
+        .and_then(|n| n.checked_add(acc.offset()));
+    if need.is_none_or(|n| n > view.length()) {
+        return Err(format!(
+            "{name}: {count} elements of {size} bytes (stride {stride}) from offset {} do not fit \
+             buffer view {}, which is {} bytes long",
+            acc.offset(),
+            view.index(),
+            view.length()
+        ));
+    }
+    let b = view.buffer().index();
+    let have = buffers.get(b).map_or(0, |d| d.0.len());
+    if view
+        .offset()
+        .checked_add(view.length())
+        .is_none_or(|end| end > have)
+    {
+        return Err(format!(
+            "buffer view {} (bytes {} to {}) lies past the end of buffer {b}, which has {have} \
+             bytes",
+            view.index(),
+            view.offset(),
+            view.offset().saturating_add(view.length())
+        ));
+    }
+    Ok(())
 }
 
 /// Most nodes a glTF scene may instance (a node reached twice counts twice); a cycle of

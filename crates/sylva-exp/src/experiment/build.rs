@@ -262,7 +262,8 @@ impl Experiment {
                     *p = q;
                 }
             }
-            let built = self.build_geometry(obj)?;
+            let left = limits.max_triangles.saturating_sub(triangles);
+            let built = self.build_geometry(obj, left)?;
             triangles += built
                 .iter()
                 .map(|b| b.mesh.triangles.len() as u64)
@@ -608,7 +609,11 @@ impl Experiment {
     }
 
     /// The unique meshes of `obj`'s geometry with their leaf figures.
-    fn build_geometry(&self, obj: &Object) -> Result<Vec<Built>> {
+    /// Builds the meshes (one per variant) of `obj`; `budget` is what is left of the
+    /// triangle budget, which the variants of trees and L-systems are held to as they are
+    /// built: the first variant's triangles × the variant count are checked before the others
+    /// are built, then the running total ([`variant_budget`]).
+    fn build_geometry(&self, obj: &Object, budget: u64) -> Result<Vec<Built>> {
         let seed_of = |what: &str| derive_seed(self.seed, what, &obj.name);
         Ok(match &obj.geometry {
             Geometry::LeafCloud(c) => {
@@ -674,9 +679,12 @@ impl Experiment {
                 let leaves = cloud.leaf_count().map_err(e)? as f64;
                 let cross = cloud.shape.max_cross_section();
                 let seed = seed_of("tree");
+                let mut sum = 0u64;
                 (0..variants.count as u64)
                     .map(|k| {
                         let mesh = tree::build(params, derive(seed, k)).map_err(e)?;
+                        variant_budget(&mut sum, &mesh, k, variants.count, budget)
+                            .map_err(|m| e(sylva_gen::Error::Invalid(m)))?;
                         let (area, incl) = leaf_stats(&mesh, params.leaf_material);
                         Ok(Built {
                             mesh,
@@ -716,11 +724,14 @@ impl Experiment {
                     params.iter().map(|(n, v)| (n.as_str(), *v)).collect();
                 let seed = seed_of("lsystem");
                 let limits = self.limits();
+                let mut sum = 0u64;
                 (0..variants.count as u64)
                     .map(|k| {
                         let out = grammar
                             .build(&overrides, derive(seed, k), &limits.lsystem(), turtle)
                             .map_err(e)?;
+                        variant_budget(&mut sum, &out.mesh, k, variants.count, budget)
+                            .map_err(|m| e(sylva_gen::Error::Invalid(m)))?;
                         if out.mesh.triangles.is_empty() {
                             return Err(e(sylva_gen::Error::Invalid(
                                 "the L-system draws nothing (no stem width and no leaves)".into(),
@@ -896,6 +907,38 @@ impl Experiment {
         scene.ground_mesh = Some(id);
         Ok(t)
     }
+}
+
+/// The triangle budget of an object's variants: adds variant `k`'s triangles to `sum` and
+/// refuses, before the next variant is built, a first variant whose triangles × `count`
+/// exceed `budget` (what is left of `max_triangles`), or a running total over it.
+fn variant_budget(
+    sum: &mut u64,
+    mesh: &Mesh,
+    k: u64,
+    count: usize,
+    budget: u64,
+) -> std::result::Result<(), String> {
+    let t = mesh.triangles.len() as u64;
+    *sum = sum.saturating_add(t);
+    let estimate = if k == 0 {
+        t.saturating_mul(count as u64)
+    } else {
+        *sum
+    };
+    if estimate > budget {
+        let what = if k == 0 {
+            format!("{count} variants × {t} triangles of the first one")
+        } else {
+            format!("triangles of the first {} variants", k + 1)
+        };
+        return Err(format!(
+            "{what} = {estimate} exceed the {budget} triangles left of the limit max_triangles \
+             ({})",
+            crate::limits::raise("max_triangles")
+        ));
+    }
+    Ok(())
 }
 
 /// The world coordinates of the scene's local origin: the extent's south-west corner exactly as

@@ -59,7 +59,12 @@ impl Grammar {
                 self.name
             )));
         }
-        let n = n.round();
+        if n.fract() != 0.0 {
+            return Err(Error::Invalid(format!(
+                "{}: iterations = {n} is not a whole number",
+                self.name
+            )));
+        }
         if n > limits.max_iterations as f64 {
             return Err(Error::Invalid(format!(
                 "{}: {n} iterations exceed the limit of {} (max depth)",
@@ -71,7 +76,7 @@ impl Grammar {
         for step in 1..=n as usize {
             let mut next = Vec::with_capacity(word.len());
             for m in &word {
-                match self.choose(m, &params, &mut rng) {
+                match self.choose(m, &params, &mut rng)? {
                     Some(p) => {
                         let succ = &self.productions[p].successor;
                         self.instantiate(
@@ -88,7 +93,12 @@ impl Grammar {
         Ok(Word(word))
     }
 
-    fn choose(&self, m: &Module, params: &[f64], rng: &mut ChaCha8Rng) -> Option<usize> {
+    /// The production that rewrites `m`, if one matches.
+    ///
+    /// # Errors
+    /// A matching weighted production whose weight is not a positive finite number (NaN, 0
+    /// or negative), naming its line.
+    fn choose(&self, m: &Module, params: &[f64], rng: &mut ChaCha8Rng) -> Result<Option<usize>> {
         let matches = |p: &super::grammar::Production, rng: &mut ChaCha8Rng| {
             p.symbol == m.symbol
                 && p.arity == m.args.len()
@@ -96,31 +106,42 @@ impl Grammar {
                     .as_ref()
                     .is_none_or(|c| c.eval(&m.args, params, rng) != 0.0)
         };
-        let first = self.productions.iter().position(|p| matches(p, rng))?;
+        let Some(first) = self.productions.iter().position(|p| matches(p, rng)) else {
+            return Ok(None);
+        };
         if self.productions[first].weight.is_none() {
-            return Some(first);
+            return Ok(Some(first));
         }
         let mut weighted: Vec<(usize, f64)> = Vec::new();
         for (i, p) in self.productions.iter().enumerate() {
             if let Some(we) = &p.weight {
                 if matches(p, rng) {
                     let w = we.eval(&m.args, params, rng);
-                    weighted.push((i, if w.is_finite() && w > 0.0 { w } else { 0.0 }));
+                    if !(w.is_finite() && w > 0.0) {
+                        return Err(Error::Grammar {
+                            source_name: self.name.clone(),
+                            line: p.line,
+                            column: 1,
+                            message: format!(
+                                "the weight of this production is {w} for module `{}`{:?}: a \
+                                 weight must be a positive number",
+                                m.symbol, m.args
+                            ),
+                        });
+                    }
+                    weighted.push((i, w));
                 }
             }
         }
         let total: f64 = weighted.iter().map(|(_, w)| w).sum();
-        if total <= 0.0 {
-            return Some(first);
-        }
         let mut u = rng.random::<f64>() * total;
         for &(i, w) in &weighted {
             if u < w {
-                return Some(i);
+                return Ok(Some(i));
             }
             u -= w;
         }
-        Some(weighted.last().expect("at least the first").0)
+        Ok(Some(weighted.last().expect("at least the first").0))
     }
 
     #[allow(clippy::too_many_arguments)]

@@ -365,3 +365,36 @@ fn build_names_the_grammar_in_turtle_errors() {
     assert_eq!(out, interpret(&word, &opts).unwrap());
     assert_eq!(g.name(), "plant.lsys");
 }
+
+#[test]
+fn bad_weights_unclosed_branches_and_fractional_iterations_are_errors() {
+    let build = |text: &str| {
+        Grammar::parse(text, "plant.lsys")
+            .unwrap()
+            .build(&[], 0, &Limits::default(), &TurtleOptions::default())
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    };
+    for w in ["0/0", "0", "-1"] {
+        let e = build(&format!(
+            "axiom: !(0.1) A\niterations: 1\nA ->(1) F(1)\nA ->({w}) F(2)\n"
+        ))
+        .unwrap_err();
+        assert!(
+            e.starts_with("plant.lsys:4:1: the weight of this production is")
+                && e.contains("a weight must be a positive number"),
+            "{w}: {e}"
+        );
+    }
+    assert_eq!(
+        build("axiom: !(0.1) A\niterations: 1\nA ->(1) F(1)\nA ->(3) F(2)\n"),
+        Ok(())
+    );
+    let e = build("axiom: !(0.1) F(1) [ + F(1) [ F(1)\n").unwrap_err();
+    assert!(
+        e.contains("2 `[` without a matching `]` (the first is L-system module 3)"),
+        "{e}"
+    );
+    let e = build("axiom: !(0.1) F(1)\niterations: 2.5\n").unwrap_err();
+    assert!(e.contains("iterations = 2.5 is not a whole number"), "{e}");
+}

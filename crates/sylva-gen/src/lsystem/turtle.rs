@@ -89,7 +89,8 @@ pub fn interpret(word: &Word, opts: &TurtleOptions) -> Result<TurtleOutput> {
         u: DVec3::Z.cross(DVec3::Y),
         width: opts.width_m,
     };
-    let mut stack: Vec<State> = Vec::new();
+    // Saved states with the module that opened each branch.
+    let mut stack: Vec<(State, usize)> = Vec::new();
     let mut out = TurtleOutput::default();
     out.mesh.name = "lsystem".into();
     for (i, m) in word.0.iter().enumerate() {
@@ -140,11 +141,12 @@ pub fn interpret(word: &Word, opts: &TurtleOptions) -> Result<TurtleOutput> {
                     st.u = st.h.cross(st.l);
                 }
             }
-            '[' => stack.push(st),
+            '[' => stack.push((st, i)),
             ']' => {
                 st = stack
                     .pop()
                     .ok_or_else(|| bad("`]` without a matching `[`".into()))?
+                    .0
             }
             '!' => {
                 if m.args.len() != 1 || m.args[0] < 0.0 {
@@ -189,6 +191,14 @@ pub fn interpret(word: &Word, opts: &TurtleOptions) -> Result<TurtleOutput> {
             }
             _ => {}
         }
+    }
+    if let Some((_, first)) = stack.first() {
+        return Err(Error::Invalid(format!(
+            "{} `[` without a matching `]` (the first is L-system module {}): the word ends \
+             inside a branch",
+            stack.len(),
+            first + 1
+        )));
     }
     Ok(out)
 }
