@@ -370,6 +370,11 @@ fn the_corpus_covers_every_category() {
         "csv-",
         "lsys-",
         "size-",
+        "range-",
+        "budget-",
+        "hang-",
+        "empty-",
+        "msg-",
     ] {
         let n = cases.iter().filter(|c| c.name.starts_with(prefix)).count();
         assert!(n >= 2, "only {n} cases named {prefix}*");
