@@ -1,0 +1,190 @@
+//! Budgets are checked before memory is taken (issue 18): each refusal below is made while the
+//! process's peak heap, measured by a counting global allocator, stays far below what the
+//! refused input would have taken.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+/// The system allocator, counting live bytes and their peak.
+struct Counting;
+
+static LIVE: AtomicUsize = AtomicUsize::new(0);
+static PEAK: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let p = unsafe { System.alloc(layout) };
+        if !p.is_null() {
+            let now = LIVE.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
+            PEAK.fetch_max(now, Ordering::Relaxed);
+        }
+        p
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) };
+        LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
+    }
+}
+
+#[global_allocator]
+static A: Counting = Counting;
+
+/// One measurement at a time (the tests of this binary share the counters).
+static SERIAL: Mutex<()> = Mutex::new(());
+
+/// Runs `f` and returns its result and the heap it took at its peak above what was live
+/// before it (bytes).
+fn peak_of<T>(f: impl FnOnce() -> T) -> (T, usize) {
+    let base = LIVE.load(Ordering::Relaxed);
+    PEAK.store(base, Ordering::Relaxed);
+    let out = f();
+    (out, PEAK.load(Ordering::Relaxed).saturating_sub(base))
+}
+
+const MIB: usize = 1 << 20;
+
+fn experiment(sensor: &str, placement: &str, limits: &str) -> String {
+    format!(
+        "scene:
+  extent: [[0, 10], [0, 10]]
+  boundary: periodic
+  ground: {{material: soil}}
+  objects:
+    - name: crowns
+      leaf_cloud:
+        shape: {{sphere: {{radius: 1}}}}
+        leaf: {{shape: square, size: 0.1, lad: spherical}}
+        count: 10
+        material: soil
+      placement: {placement}
+materials:
+  soil: {{optics: {{red: {{reflectance: 0.1}}}}}}
+bands:
+  red: {{range_um: [0.6, 0.7], direct_fraction: 0.8}}
+illumination:
+  sun: {{zenith: 30, azimuth: 0}}
+sensors:
+  s:
+{sensor}
+{limits}
+"
+    )
+}
+
+fn err_text(r: sylva_exp::Result<impl Sized>) -> String {
+    match r {
+        Ok(_) => String::new(),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn a_tiny_hemisphere_step_is_refused_before_any_view_is_made() {
+    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    // 3·10²² directions: the views (~100 B each) would not fit any machine.
+    let yaml = experiment(
+        "    brf: {hemisphere: {step: 1e-9}}\n    spp: 4",
+        "{random: {count: 2}}",
+        "",
+    );
+    let (e, peak) = peak_of(|| err_text(sylva_exp::from_str(&yaml, Path::new("/nowhere/e.yaml"))));
+    assert!(e.contains("directions exceed the limit of 1000"), "{e}");
+    assert!(peak < 4 * MIB, "validation took {peak} bytes");
+}
+
+#[test]
+fn tree_list_rows_stop_at_the_instance_budget() {
+    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().expect("tempdir");
+    // 400000 rows (5 MB of text); as placements they would take about 40 MB.
+    let mut csv = String::from("x,y\n");
+    for i in 0..400_000 {
+        csv.push_str(&format!("{}.5,{}.5\n", i % 10, (i / 10) % 10));
+    }
+    let list = dir.path().join("trees.csv");
+    std::fs::write(&list, &csv).expect("write");
+    let text_bytes = csv.len();
+    drop(csv);
+    let (e, peak) = peak_of(|| {
+        err_text(
+            sylva_gen::placement::from_csv_limited(&list, 1000).map_err(|e| {
+                sylva_exp::Error::Invalid(sylva_exp::Diagnostics(vec![sylva_exp::Diagnostic {
+                    file: list.clone(),
+                    line: 0,
+                    column: 0,
+                    path: String::new(),
+                    message: e.to_string(),
+                }]))
+            }),
+        )
+    });
+    assert!(e.contains("trees.csv:1002: more than 1000 rows"), "{e}");
+    // The text is read once; the rows stop at the budget (1000 placements, ~100 kB).
+    assert!(
+        peak < text_bytes + MIB,
+        "reading took {peak} bytes for {text_bytes} bytes of text"
+    );
+    // Without the budget the same file takes the placements too: the bound above is tight.
+    let (n, full) = peak_of(|| sylva_gen::placement::from_csv(&list).expect("reads").len());
+    assert_eq!(n, 400_000);
+    assert!(
+        full > text_bytes + 10 * MIB,
+        "all rows took only {full} bytes"
+    );
+}
+
+#[test]
+fn a_file_over_its_cap_is_not_read() {
+    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().expect("tempdir");
+    let big = dir.path().join("big.txt");
+    std::fs::write(&big, vec![b'#'; 3 * MIB]).expect("write");
+    let (r, peak) = peak_of(|| sylva_scene::input::read_capped(&big, 2 * MIB as u64));
+    let e = r.unwrap_err().to_string();
+    assert!(e.contains("larger than the 2 MiB"), "{e}");
+    assert!(peak < 64 * 1024, "refusing took {peak} bytes");
+    let (r, peak) = peak_of(|| sylva_scene::input::read_capped(Path::new("/dev/zero"), 1 << 40));
+    assert!(r.unwrap_err().to_string().contains("not a regular file"));
+    assert!(peak < 64 * 1024, "refusing /dev/zero took {peak} bytes");
+}
+
+#[test]
+fn lsystem_variants_are_refused_after_the_first_one() {
+    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().expect("tempdir");
+    // One variant of this grammar is ~10⁴ triangles (~0.5 MB); 1000 of them ~0.5 GB.
+    std::fs::write(
+        dir.path().join("plant.lsys"),
+        "axiom: !(0.05) A(0)\niterations: 10\nA(d) -> F(0.1) [ +(30) A(d + 1) ] A(d + 1)\n",
+    )
+    .expect("write");
+    let yaml = "scene:
+  extent: [[0, 10], [0, 10]]
+  ground: {material: soil}
+  objects:
+    - name: plants
+      lsystem: {grammar: plant.lsys, materials: {stem: soil, leaf: soil}, variants: 1000}
+      placement: {at: [[5, 5]]}
+materials:
+  soil: {optics: {red: {reflectance: 0.1}}}
+bands:
+  red: {range_um: [0.6, 0.7], direct_fraction: 0.8}
+illumination:
+  sun: {zenith: 30, azimuth: 0}
+sensors:
+  s:
+    orthographic: {zenith: 0, azimuth: 0, resolution: 1}
+    spp: 1
+limits: {max_triangles: 100000}
+";
+    let file = dir.path().join("e.yaml");
+    let exp = sylva_exp::from_str(yaml, &file).expect("valid");
+    let (e, peak) = peak_of(|| err_text(exp.build_scene()));
+    assert!(
+        e.contains("1000 variants ×") && e.contains("triangles of the first one"),
+        "{e}"
+    );
+    assert!(peak < 64 * MIB, "building took {peak} bytes");
+}
