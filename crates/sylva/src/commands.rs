@@ -207,6 +207,9 @@ fn run(
         seconds: t.duration_since(started).as_secs_f64(),
     };
     let exp = load(path)?;
+    // The --spp override against the samples and work budgets before the scene is built.
+    exp.check_spp_override(args.spp)
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
     let mut info = RunInfo {
         timings: vec![
             process_start,

@@ -465,3 +465,54 @@ fn degenerate_point_sets_are_found_before_triangulating() {
         .collect();
     assert!(super::degenerate(&noisy).is_some());
 }
+
+#[test]
+fn a_nodata_tag_that_is_no_number_and_a_repeated_asc_key_are_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let t = dir.path().join("dem.tif");
+    let data: Vec<f32> = (0..NR * NC).map(|k| k as f32).collect();
+    write_tif(&t, &data, Some("none"));
+    let e = Terrain::from_file(&t).unwrap_err().to_string();
+    assert!(
+        e.contains("GDAL_NODATA tag (42113) is `none`, not a number"),
+        "{e}"
+    );
+    write_tif(&t, &data, Some("-9999"));
+    assert!(Terrain::from_file(&t).is_ok());
+    let a = dir.path().join("dem.asc");
+    std::fs::write(
+        &a,
+        "ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\nNCOLS 3\n1 2\n3 4\n",
+    )
+    .unwrap();
+    let e = Terrain::from_file(&a).unwrap_err().to_string();
+    assert!(
+        e.contains("dem.asc:6: header `ncols` appears twice (first on line 1)"),
+        "{e}"
+    );
+    // A cell of 1e30 m and a height of 1e38 m are outside the representable world.
+    std::fs::write(
+        &a,
+        "ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1e30\n1 2\n3 4\n",
+    )
+    .unwrap();
+    let e = Terrain::from_file(&a).unwrap_err().to_string();
+    assert!(
+        e.contains(
+            "dem.asc:5: header `cellsize` (or `dx`): 1e30 is outside the range of a DEM cell size"
+        ),
+        "{e}"
+    );
+    std::fs::write(
+        &a,
+        "ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2\n3 1e38\n",
+    )
+    .unwrap();
+    let e = Terrain::from_file(&a).unwrap_err().to_string();
+    assert!(
+        e.contains(
+            "dem.asc:7: height at row 2 column 2: 1e38 is outside the range of a world height"
+        ),
+        "{e}"
+    );
+}
