@@ -21,11 +21,13 @@ pub const DEFAULT_MAX_SAMPLES: u64 = 1_000_000_000_000;
 /// 10⁸ vertices a second, days on a CPU core).
 pub const DEFAULT_MAX_WORK: u64 = 100_000_000_000;
 /// Default of `limits.max_pixels`: pixels of all views of a run together, which the renderer
-/// holds at once (10⁸, about 20 GB of CPU accumulators for 2 bands).
-pub const DEFAULT_MAX_PIXELS: u64 = 100_000_000;
+/// holds at once: 2.5·10⁷, about 5 GB (a CPU run of 2 bands peaks at about 200 B a pixel,
+/// measured at 4·10⁶ pixels), so that the default budgets together fit a 16 GiB machine.
+pub const DEFAULT_MAX_PIXELS: u64 = 25_000_000;
 /// Default of `limits.max_triangles`: triangles of the scene's unique meshes (every variant
-/// and the ground; instancing does not multiply them), 10⁸.
-pub const DEFAULT_MAX_TRIANGLES: u64 = 100_000_000;
+/// and the ground; instancing does not multiply them): 3·10⁷, about 4 GB at `generate` and
+/// 7.5 GB in a CPU run (135 and 250 B a triangle, measured at 10⁶ leaf triangles).
+pub const DEFAULT_MAX_TRIANGLES: u64 = 30_000_000;
 /// Default of `limits.max_instances`: placed objects of the scene, 10⁷.
 pub const DEFAULT_MAX_INSTANCES: u64 = 10_000_000;
 /// Default of `limits.max_lsystem_modules`: modules of one derived L-system word, 10⁶ (the
@@ -408,8 +410,8 @@ mod tests {
         let m = l
             .exceeded("max_pixels", "pixels", DEFAULT_MAX_PIXELS + 1)
             .expect("over");
-        assert!(m.contains("100000001"), "{m}");
-        assert!(m.contains("max_pixels = 100000000"), "{m}");
+        assert!(m.contains("25000001"), "{m}");
+        assert!(m.contains("max_pixels = 25000000"), "{m}");
         assert!(m.contains("limits: {max_pixels: N}"), "{m}");
     }
 
