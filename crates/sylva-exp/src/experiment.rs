@@ -657,7 +657,13 @@ impl Validator<'_> {
         // Illumination.
         let sun = src.illumination.sun;
         self.within("illumination.sun.zenith", sun.zenith, 0.0, 90.0, true);
-        self.finite("illumination.sun.azimuth", sun.azimuth);
+        if self.finite("illumination.sun.azimuth", sun.azimuth) {
+            self.in_range(
+                "illumination.sun.azimuth",
+                sun.azimuth,
+                sylva_scene::range::ANGLE_DEG,
+            );
+        }
         let sun = Sun {
             zenith_deg: sun.zenith,
             azimuth_deg: sun.azimuth.rem_euclid(360.0),
@@ -1139,7 +1145,9 @@ impl Validator<'_> {
                     self.err(&format!("{key}.random.count"), "must be at least 1");
                     ok = false;
                 }
-                ok &= self.non_negative(&format!("{key}.random.min_distance"), *min_distance);
+                let dkey = format!("{key}.random.min_distance");
+                ok &= self.non_negative(&dkey, *min_distance)
+                    && (*min_distance == 0.0 || self.size(&dkey, *min_distance));
                 if ok && tile_ok && *min_distance > 0.0 {
                     // No packing of discs of diameter d covers more than π/(2√3) of the plane.
                     let r = 0.5 * min_distance;
@@ -1369,7 +1377,7 @@ impl Validator<'_> {
         };
         let resolution = match res.0 {
             Some(r) => {
-                ok &= self.positive(&res.1, r);
+                ok &= self.size(&res.1, r);
                 r
             }
             None => {
@@ -1384,9 +1392,14 @@ impl Validator<'_> {
         if let Some(f) = fp.0 {
             ok &= self.range_pair(&format!("{}[0]", fp.1), f[0], "footprint x range");
             ok &= self.range_pair(&format!("{}[1]", fp.1), f[1], "footprint y range");
+            for (i, r) in f.iter().enumerate() {
+                for (j, v) in r.iter().enumerate() {
+                    ok &= self.world_xy(&format!("{}[{i}][{j}]", fp.1), *v);
+                }
+            }
         }
         if let Some(z) = zr.0 {
-            ok &= self.finite(&zr.1, z);
+            ok &= self.finite(&zr.1, z) && self.in_range(&zr.1, z, sylva_scene::range::WORLD_Z);
         }
         if ok && (tile_ok || fp.0.is_some()) {
             let f = fp.0.unwrap_or([tile.x, tile.y]);
@@ -1396,6 +1409,8 @@ impl Validator<'_> {
                 res.1.clone()
             };
             let mut pixels = 1u64;
+            // Counted in f64 too: a tiny resolution gives more pixels than a u64 holds.
+            let mut pixels_f = 1.0f64;
             for (axis, (lo, hi)) in [("x", (f[0][0], f[0][1])), ("y", (f[1][0], f[1][1]))] {
                 let cells = (hi - lo) / resolution;
                 let r = cells.round();
@@ -1410,12 +1425,18 @@ impl Validator<'_> {
                     ok = false;
                 } else {
                     pixels = pixels.saturating_mul(r as u64);
+                    pixels_f *= r;
                 }
             }
             if ok && pixels > MAX_VIEW_PIXELS {
+                let n = if pixels_f < 1e15 {
+                    format!("{pixels}")
+                } else {
+                    format!("{pixels_f:e}")
+                };
                 self.err(
                     &res.1,
-                    format!("{pixels} pixels per image exceeds the limit of {MAX_VIEW_PIXELS}"),
+                    format!("{n} pixels per image exceeds the limit of {MAX_VIEW_PIXELS}"),
                 );
                 ok = false;
             }
@@ -1428,7 +1449,9 @@ impl Validator<'_> {
                 90.0,
                 true,
             );
-            ok &= self.finite(&format!("{key}.orthographic.azimuth"), o.azimuth);
+            let akey = format!("{key}.orthographic.azimuth");
+            ok &= self.finite(&akey, o.azimuth)
+                && self.in_range(&akey, o.azimuth, sylva_scene::range::ANGLE_DEG);
             vec![View {
                 label: String::new(),
                 zenith_deg: o.zenith,
