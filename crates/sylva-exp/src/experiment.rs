@@ -42,6 +42,7 @@ pub use sensors::{
 };
 
 pub use build::{ObjectReport, SceneReport};
+pub(crate) use objects::region_area;
 
 /// A validated experiment: every name resolved, every number checked, paths absolute.
 #[derive(Clone, Debug, PartialEq)]

@@ -341,6 +341,23 @@ pub(crate) fn check(
                 n
             }
             Placement::At(p) => p.len() as u64,
+            Placement::Rows(r) => {
+                // The rows' plants as the validator estimates them (region area over the
+                // area of one plant), before `generate` creates them all.
+                let area = crate::experiment::region_area(&r.region);
+                let n = (area / (r.row_width_m * r.plant_spacing_m)).ceil();
+                let n = if n.is_finite() && n >= 0.0 {
+                    n as u64
+                } else {
+                    u64::MAX
+                };
+                let what = format!("about {n} plants in the rows: instances");
+                if let Some(m) = limits.exceeded("max_instances", &what, n) {
+                    v.err(&format!("{}.placement.rows", o.key), m);
+                    return;
+                }
+                n
+            }
             _ => 0,
         };
         instances = instances.saturating_add(n);

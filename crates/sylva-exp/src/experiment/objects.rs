@@ -403,13 +403,19 @@ impl Validator<'_> {
         r: &RowsDef,
         tile: &Tile,
     ) -> Option<Placement> {
-        let mut ok = self.positive(&format!("{key}.row_width"), r.row_width);
-        ok &= self.positive(&format!("{key}.plant_spacing"), r.plant_spacing);
-        ok &= self.finite(&format!("{key}.azimuth"), r.azimuth);
-        ok &= self.non_negative(&format!("{key}.jitter"), r.jitter);
+        let mut ok = self.size(&format!("{key}.row_width"), r.row_width);
+        ok &= self.size(&format!("{key}.plant_spacing"), r.plant_spacing);
+        ok &= self.finite(&format!("{key}.azimuth"), r.azimuth)
+            && self.in_range(
+                &format!("{key}.azimuth"),
+                r.azimuth,
+                sylva_scene::range::ANGLE_DEG,
+            );
+        ok &= self.non_negative(&format!("{key}.jitter"), r.jitter)
+            && (r.jitter == 0.0 || self.size(&format!("{key}.jitter"), r.jitter));
         if let Some(o) = r.origin {
-            ok &= self.finite(&format!("{key}.origin[0]"), o[0]);
-            ok &= self.finite(&format!("{key}.origin[1]"), o[1]);
+            ok &= self.world_xy(&format!("{key}.origin[0]"), o[0]);
+            ok &= self.world_xy(&format!("{key}.origin[1]"), o[1]);
         }
         let rkey = format!("{key}.region");
         let region = match &r.region {
