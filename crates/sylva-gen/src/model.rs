@@ -396,6 +396,27 @@ pub fn load_gltf(
         }
         stack.extend(node.children().map(|c| (c, world)));
     }
+    // The representable world, after the node transforms (a translation of 1e30 is as far
+    // out of it as a vertex there).
+    let r = sylva_scene::range::MODEL_COORDINATE;
+    if let Some((i, p)) = mesh
+        .positions
+        .iter()
+        .enumerate()
+        .find(|(_, p)| !p.to_array().iter().all(|&v| r.contains(f64::from(v))))
+    {
+        let v = p
+            .to_array()
+            .into_iter()
+            .map(f64::from)
+            .find(|&v| !r.contains(v))
+            .unwrap_or(f64::NAN);
+        return Err(Error::Invalid(format!(
+            "{}: vertex {i} at {p} (after its nodes' transforms): {}",
+            path.display(),
+            r.check(v).err().unwrap_or_default()
+        )));
+    }
     Ok(mesh)
 }
 
