@@ -129,7 +129,7 @@ impl Validator<'_> {
     }
 
     fn tree(&mut self, key: &str, t: &TreeDef, index_of: &dyn Fn(&str) -> u32) -> Option<Geometry> {
-        let mut ok = self.positive(&format!("{key}.height"), t.height);
+        let mut ok = self.size(&format!("{key}.height"), t.height);
         let base_ok = self.non_negative(&format!("{key}.crown_base"), t.crown_base);
         ok &= base_ok;
         if ok && t.crown_base >= t.height {
@@ -142,7 +142,7 @@ impl Validator<'_> {
             );
             ok = false;
         }
-        ok &= self.positive(&format!("{key}.crown_diameter"), t.crown_diameter);
+        ok &= self.size(&format!("{key}.crown_diameter"), t.crown_diameter);
         ok &= self.positive(&format!("{key}.lai"), t.lai);
         ok &= self.non_negative(&format!("{key}.trunk_diameter"), t.trunk_diameter);
         let has_trunk = t.trunk_diameter > 0.0 && t.crown_base > 0.0;
@@ -194,7 +194,7 @@ impl Validator<'_> {
         rows_cell: Option<[f64; 2]>,
     ) -> Option<Geometry> {
         let d = CornParams::oasis();
-        let mut ok = self.positive(&format!("{key}.height"), c.height);
+        let mut ok = self.size(&format!("{key}.height"), c.height);
         let leaves = c.leaves.unwrap_or(d.leaves);
         if !(1..=100).contains(&leaves) {
             self.err(
@@ -205,7 +205,7 @@ impl Validator<'_> {
         }
         let mut pos = |v: &mut Self, field: &str, x: Option<f64>, default: f64| -> f64 {
             let x = x.unwrap_or(default);
-            ok &= v.positive(&format!("{key}.{field}"), x);
+            ok &= v.size(&format!("{key}.{field}"), x);
             x
         };
         let leaf_length = pos(self, "leaf_length", c.leaf_length, d.leaf_length_m);

@@ -1,0 +1,23 @@
+# bad input: a procedural tree 1e30 m tall
+seed: 1
+scene:
+  extent: [[0, 10], [0, 10]]
+  boundary: periodic
+  ground: {material: soil}
+  objects:
+    - name: crowns
+      tree: {height: 1e30, crown_base: 2, lai: 3, leaf: {shape: square, size: 0.1, lad: spherical}, crown_diameter: 3, materials: {leaf: leaf, trunk: leaf}}
+      placement: {random: {count: 3}}
+materials:
+  soil: {optics: {red: {reflectance: 0.1}, nir: {reflectance: 0.3}}}
+  leaf: {optics: {red: {reflectance: 0.1, transmittance: 0.05}, nir: {reflectance: 0.45, transmittance: 0.4}}}
+bands:
+  red: {range_um: [0.6, 0.7], direct_fraction: 0.8}
+  nir: {range_um: [0.8, 0.9], direct_fraction: 0.85}
+illumination:
+  sun: {zenith: 30, azimuth: 0}
+sensors:
+  nadir:
+    orthographic: {zenith: 0, azimuth: 0, resolution: 1}
+    spp: 4
+output: out
