@@ -37,12 +37,14 @@ mod validate;
 
 pub use load::{from_str, load};
 pub(crate) use validate::Validator;
+mod world;
 
 pub use sensors::{
     DEFAULT_BRF_CELLS, MAX_BRF_CELLS, MAX_FISHEYE_RINGS, MAX_TARGET_SPP, SCALAR_TARGET_FIRST_SPP,
 };
 
 pub use build::{ObjectReport, SceneReport};
+pub(crate) use objects::region_area;
 
 /// A validated experiment: every name resolved, every number checked, paths absolute.
 #[derive(Clone, Debug, PartialEq)]

@@ -207,6 +207,9 @@ fn run(
         seconds: t.duration_since(started).as_secs_f64(),
     };
     let exp = load(path)?;
+    // The --spp override against the samples and work budgets before the scene is built.
+    exp.check_spp_override(args.spp)
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
     // The output folder is checked and locked before any work (issue 18: a path that cannot
     // hold the run, or a folder another run is writing, is refused now, not after the render).
     let out_dir = args.output.clone().unwrap_or_else(|| exp.output.clone());

@@ -14,7 +14,7 @@ impl Validator<'_> {
     ) -> Option<Geometry> {
         let mut ok = true;
         for (i, v) in lc.offset.iter().enumerate() {
-            ok &= self.finite(&format!("{key}.offset[{i}]"), *v);
+            ok &= self.length(&format!("{key}.offset[{i}]"), *v);
         }
         let given = [lc.lai.is_some(), lc.count.is_some(), lc.file.is_some()]
             .iter()
@@ -87,7 +87,7 @@ impl Validator<'_> {
                     );
                 }
                 match l.radius {
-                    Some(r) if self.positive(&format!("{lkey}.radius"), r) => {
+                    Some(r) if self.leaf_size(&format!("{lkey}.radius"), r) => {
                         Some(LeafShape::Disc { radius: r })
                     }
                     Some(_) => None,
@@ -105,7 +105,7 @@ impl Validator<'_> {
                     );
                 }
                 match l.size {
-                    Some(s) if self.positive(&format!("{lkey}.size"), s) => {
+                    Some(s) if self.leaf_size(&format!("{lkey}.size"), s) => {
                         Some(LeafShape::Square { size: s })
                     }
                     Some(_) => None,
@@ -138,19 +138,19 @@ impl Validator<'_> {
     pub(crate) fn shape(&mut self, key: &str, s: &ShapeDef) -> Option<CrownShape> {
         let ok = match *s {
             ShapeDef::Box { size } => (0..3)
-                .map(|i| self.positive(&format!("{key}.box.size[{i}]"), size[i]))
+                .map(|i| self.size(&format!("{key}.box.size[{i}]"), size[i]))
                 .fold(true, |a, b| a & b),
-            ShapeDef::Sphere { radius } => self.positive(&format!("{key}.sphere.radius"), radius),
+            ShapeDef::Sphere { radius } => self.size(&format!("{key}.sphere.radius"), radius),
             ShapeDef::Ellipsoid { radii } => (0..3)
-                .map(|i| self.positive(&format!("{key}.ellipsoid.radii[{i}]"), radii[i]))
+                .map(|i| self.size(&format!("{key}.ellipsoid.radii[{i}]"), radii[i]))
                 .fold(true, |a, b| a & b),
             ShapeDef::Cylinder { radius, height } => {
-                self.positive(&format!("{key}.cylinder.radius"), radius)
-                    & self.positive(&format!("{key}.cylinder.height"), height)
+                self.size(&format!("{key}.cylinder.radius"), radius)
+                    & self.size(&format!("{key}.cylinder.height"), height)
             }
             ShapeDef::Cone { radius, height } => {
-                self.positive(&format!("{key}.cone.radius"), radius)
-                    & self.positive(&format!("{key}.cone.height"), height)
+                self.size(&format!("{key}.cone.radius"), radius)
+                    & self.size(&format!("{key}.cone.height"), height)
             }
         };
         ok.then_some(match *s {

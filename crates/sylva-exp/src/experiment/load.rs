@@ -15,10 +15,12 @@ use super::{Experiment, Validator};
 /// [`Error::Io`] when the file cannot be read; [`Error::Invalid`] with every problem found
 /// (malformed YAML and type errors stop at the first one; semantic problems are all reported).
 pub fn load(path: &Path) -> Result<Experiment> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let bytes = sylva_scene::input::read_capped(path, sylva_scene::input::MAX_YAML_BYTES).map_err(
+        |source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        },
+    )?;
     let text = match String::from_utf8(bytes) {
         Ok(t) => t,
         Err(e) => {
@@ -43,6 +45,10 @@ pub fn load(path: &Path) -> Result<Experiment> {
 /// # Errors
 /// As [`load`], except that the file itself is not read.
 pub fn from_str(text: &str, path: &Path) -> Result<Experiment> {
+    // A UTF-8 byte-order mark (as some Windows editors write) is not part of the YAML; the
+    // hash below still covers the file's bytes.
+    let whole = text;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     if let Some((line, column)) = crate::span::too_deep(text, crate::span::MAX_YAML_DEPTH) {
         return Err(Error::Invalid(Diagnostics(vec![Diagnostic {
             file: path.to_path_buf(),
@@ -65,7 +71,7 @@ pub fn from_str(text: &str, path: &Path) -> Result<Experiment> {
             )])))
         }
     };
-    let hash = blake3::hash(text.as_bytes()).to_hex().to_string();
+    let hash = blake3::hash(whole.as_bytes()).to_hex().to_string();
     Validator {
         file: path,
         dir: path.parent().unwrap_or(Path::new("")),

@@ -3,7 +3,7 @@
 
 use super::{
     sweep_labels, Geometry, ModelFormat, ModelGeometry, Placement, TreeList, Validator, Variants,
-    MAX_SWEEP_VIEWS, MAX_VARIANTS,
+    MAX_VARIANTS,
 };
 use crate::schema::{
     AssignDef, CornDef, CrownFormDef, ListFormat, LsystemDef, ModelDef, ModelNames, ObjectDef,
@@ -129,7 +129,7 @@ impl Validator<'_> {
     }
 
     fn tree(&mut self, key: &str, t: &TreeDef, index_of: &dyn Fn(&str) -> u32) -> Option<Geometry> {
-        let mut ok = self.positive(&format!("{key}.height"), t.height);
+        let mut ok = self.size(&format!("{key}.height"), t.height);
         let base_ok = self.non_negative(&format!("{key}.crown_base"), t.crown_base);
         ok &= base_ok;
         if ok && t.crown_base >= t.height {
@@ -142,7 +142,7 @@ impl Validator<'_> {
             );
             ok = false;
         }
-        ok &= self.positive(&format!("{key}.crown_diameter"), t.crown_diameter);
+        ok &= self.size(&format!("{key}.crown_diameter"), t.crown_diameter);
         ok &= self.positive(&format!("{key}.lai"), t.lai);
         ok &= self.non_negative(&format!("{key}.trunk_diameter"), t.trunk_diameter);
         let has_trunk = t.trunk_diameter > 0.0 && t.crown_base > 0.0;
@@ -194,7 +194,7 @@ impl Validator<'_> {
         rows_cell: Option<[f64; 2]>,
     ) -> Option<Geometry> {
         let d = CornParams::oasis();
-        let mut ok = self.positive(&format!("{key}.height"), c.height);
+        let mut ok = self.size(&format!("{key}.height"), c.height);
         let leaves = c.leaves.unwrap_or(d.leaves);
         if !(1..=100).contains(&leaves) {
             self.err(
@@ -205,7 +205,7 @@ impl Validator<'_> {
         }
         let mut pos = |v: &mut Self, field: &str, x: Option<f64>, default: f64| -> f64 {
             let x = x.unwrap_or(default);
-            ok &= v.positive(&format!("{key}.{field}"), x);
+            ok &= v.size(&format!("{key}.{field}"), x);
             x
         };
         let leaf_length = pos(self, "leaf_length", c.leaf_length, d.leaf_length_m);
@@ -403,13 +403,19 @@ impl Validator<'_> {
         r: &RowsDef,
         tile: &Tile,
     ) -> Option<Placement> {
-        let mut ok = self.positive(&format!("{key}.row_width"), r.row_width);
-        ok &= self.positive(&format!("{key}.plant_spacing"), r.plant_spacing);
-        ok &= self.finite(&format!("{key}.azimuth"), r.azimuth);
-        ok &= self.non_negative(&format!("{key}.jitter"), r.jitter);
+        let mut ok = self.size(&format!("{key}.row_width"), r.row_width);
+        ok &= self.size(&format!("{key}.plant_spacing"), r.plant_spacing);
+        ok &= self.finite(&format!("{key}.azimuth"), r.azimuth)
+            && self.in_range(
+                &format!("{key}.azimuth"),
+                r.azimuth,
+                sylva_scene::range::ANGLE_DEG,
+            );
+        ok &= self.non_negative(&format!("{key}.jitter"), r.jitter)
+            && (r.jitter == 0.0 || self.size(&format!("{key}.jitter"), r.jitter));
         if let Some(o) = r.origin {
-            ok &= self.finite(&format!("{key}.origin[0]"), o[0]);
-            ok &= self.finite(&format!("{key}.origin[1]"), o[1]);
+            ok &= self.world_xy(&format!("{key}.origin[0]"), o[0]);
+            ok &= self.world_xy(&format!("{key}.origin[1]"), o[1]);
         }
         let rkey = format!("{key}.region");
         let region = match &r.region {
@@ -491,14 +497,13 @@ impl Validator<'_> {
         if !ok {
             return (Vec::new(), false);
         }
-        let n = ((stop - start) / step + 1e-9).floor() as usize + 1;
-        if n > MAX_SWEEP_VIEWS {
-            self.err(
-                &zkey,
-                format!("{n} views exceed the limit of {MAX_SWEEP_VIEWS} per sweep"),
-            );
-            return (Vec::new(), false);
-        }
+        let n = match super::sensors::sweep_count(start, stop, step) {
+            Ok(n) => n,
+            Err(m) => {
+                self.err(&zkey, m);
+                return (Vec::new(), false);
+            }
+        };
         let zs: Vec<f64> = (0..n).map(|k| start + k as f64 * step).collect();
         let azimuth = z.azimuth.rem_euclid(360.0);
         let views = zs

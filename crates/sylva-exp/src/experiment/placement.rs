@@ -25,7 +25,9 @@ impl Validator<'_> {
                     self.err(&format!("{key}.random.count"), "must be at least 1");
                     ok = false;
                 }
-                ok &= self.non_negative(&format!("{key}.random.min_distance"), *min_distance);
+                let dkey = format!("{key}.random.min_distance");
+                ok &= self.non_negative(&dkey, *min_distance)
+                    && (*min_distance == 0.0 || self.size(&dkey, *min_distance));
                 if ok && tile_ok && *min_distance > 0.0 {
                     // No packing of discs of diameter d covers more than π/(2√3) of the plane.
                     let r = 0.5 * min_distance;
@@ -70,7 +72,13 @@ impl Validator<'_> {
                         continue;
                     }
                     for (j, v) in pt.iter().enumerate() {
-                        ok &= self.finite(&format!("{pkey}[{j}]"), *v);
+                        let jkey = format!("{pkey}[{j}]");
+                        ok &= if j < 2 {
+                            self.world_xy(&jkey, *v)
+                        } else {
+                            self.finite(&jkey, *v)
+                                && self.in_range(&jkey, *v, sylva_scene::range::WORLD_Z)
+                        };
                     }
                     let mut xy = [pt[0], pt[1]];
                     if tile_ok && tile.boundary == Boundary::Periodic {

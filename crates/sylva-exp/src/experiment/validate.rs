@@ -129,11 +129,16 @@ impl Validator<'_> {
 
     pub(crate) fn existing_file(&mut self, path: &str, p: &Path) -> Option<PathBuf> {
         let full = self.resolve(p);
-        if full.is_file() {
-            Some(full)
-        } else {
-            self.err(path, format!("file not found: {}", full.display()));
-            None
+        match sylva_scene::input::check_file(&full, u64::MAX) {
+            Ok(_) => Some(full),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                self.err(path, format!("file not found: {}", full.display()));
+                None
+            }
+            Err(e) => {
+                self.err(path, format!("{}: {e}", full.display()));
+                None
+            }
         }
     }
 
@@ -220,7 +225,10 @@ impl Validator<'_> {
             y: ext[1],
             boundary: src.scene.boundary,
         };
-        let tile_ok = ok_x && ok_y;
+        let tile_ok = ok_x
+            && ok_y
+            && self.extent_side("scene.extent[0]", ext[0])
+                & self.extent_side("scene.extent[1]", ext[1]);
         let surround = match src.scene.surround {
             crate::schema::SurroundDef::Nodata => sylva_render::Surround::NoData,
             crate::schema::SurroundDef::Black => {
@@ -356,7 +364,13 @@ impl Validator<'_> {
         // Illumination.
         let sun = src.illumination.sun;
         self.within("illumination.sun.zenith", sun.zenith, 0.0, 90.0, true);
-        self.finite("illumination.sun.azimuth", sun.azimuth);
+        if self.finite("illumination.sun.azimuth", sun.azimuth) {
+            self.in_range(
+                "illumination.sun.azimuth",
+                sun.azimuth,
+                sylva_scene::range::ANGLE_DEG,
+            );
+        }
         let sun = Sun {
             zenith_deg: sun.zenith,
             azimuth_deg: sun.azimuth.rem_euclid(360.0),
@@ -425,7 +439,15 @@ impl Validator<'_> {
             None => (self.dir.join("out").join(&name), true),
         };
 
-        crate::limits::check(&mut self, src.limits.as_ref(), &tile, &objects, &sensors);
+        let pv = crate::limits::path_vertices(r.min_depth, r.max_depth);
+        crate::limits::check(
+            &mut self,
+            src.limits.as_ref(),
+            &tile,
+            &objects,
+            &sensors,
+            pv,
+        );
         if !self.diags.is_empty() {
             // File order: by line, then column.
             self.diags.sort_by_key(|d| (d.line, d.column));
