@@ -572,6 +572,52 @@ sensors:
     }
 }
 
+/// A footprint beyond the reach of the scene's local origin is found when the spec is resolved
+/// against the scene: the renderer's structured error names the sensor and its footprint, which
+/// `check_render` reports at the `footprint` key (in the kind block or at the sensor's level).
+#[test]
+fn a_footprint_out_of_reach_is_reported_at_its_key() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let text = "\
+scene:
+  extent: [[0, 10], [0, 10]]
+  boundary: open
+  ground: {material: soil}
+materials: {soil: {optics: {red: {reflectance: 0.2}}}}
+bands: {red: {direct_fraction: 0.8}}
+illumination: {sun: {zenith: 30, azimuth: 120}}
+sensors:
+  near:
+    orthographic: {zenith: 0, azimuth: 0}
+    resolution: 1
+    spp: 1
+  far:
+    orthographic:
+      zenith: 0
+      azimuth: 0
+      footprint: [[20000, 20010], [0, 10]]
+    resolution: 1
+    spp: 1
+";
+    let file = dir.path().join("exp.yaml");
+    std::fs::write(&file, text).expect("write");
+    let exp = sylva_exp::load(&file).unwrap_or_else(|e| panic!("{e}"));
+    let scene = exp.build_scene().expect("scene");
+    match exp.check_render(&scene, None) {
+        Err(Error::Invalid(d)) => {
+            assert_eq!(d.0.len(), 1);
+            let d = &d.0[0];
+            assert_eq!(
+                (d.line, d.path.as_str()),
+                (17, "sensors.far.orthographic.footprint")
+            );
+            assert!(d.message.starts_with("the footprint"), "{d}");
+            assert!(!d.message.contains("sensor `far`"), "the key names it: {d}");
+        }
+        other => panic!("expected the footprint out of reach, got {other:?}"),
+    }
+}
+
 /// The issue-9 cases of the bad-input corpus (tests/bad_inputs/, run through the CLI by
 /// tests/bad_inputs.rs) fail `load` with every expected line in the message and a line number.
 #[test]

@@ -539,3 +539,92 @@ fn check_target(sensor: &str, t: &StderrTarget, spp: u32) -> Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Band, Sun, View};
+    use sylva_scene::Tile;
+
+    fn spec(kind: SensorKind, spp: u32, zenith_deg: f64) -> RenderSpec {
+        RenderSpec {
+            bands: vec![Band {
+                name: "red".into(),
+                range_um: None,
+                kind: BandKind::Reflective {
+                    direct_fraction: 1.0,
+                },
+            }],
+            sun: Sun {
+                zenith_deg: 30.0,
+                azimuth_deg: 0.0,
+            },
+            sensors: vec![Sensor {
+                name: "s".into(),
+                kind,
+                views: vec![View {
+                    label: String::new(),
+                    zenith_deg,
+                    azimuth_deg: 0.0,
+                    signed_zenith_deg: None,
+                }],
+                spp,
+                stderr_target: None,
+            }],
+            min_depth: 3,
+            max_depth: 10,
+            seed: 1,
+        }
+    }
+
+    #[test]
+    fn sensor_errors_name_the_sensor_and_the_field() {
+        let scene = Scene::new(Tile {
+            x: [0.0, 10.0],
+            y: [0.0, 10.0],
+            boundary: Boundary::Open,
+        });
+        let ortho = SensorKind::Orthographic {
+            resolution_m: 1.0,
+            footprint: None,
+            z_ref: None,
+        };
+        let camera = |fov_deg| SensorKind::Perspective {
+            position: [5.0, 5.0, 10.0],
+            look: [0.0, 0.0, -1.0],
+            up: [0.0, 1.0, 0.0],
+            fov_deg,
+            width: 4,
+            height: 4,
+        };
+        let cases = [
+            (spec(ortho.clone(), 0, 0.0), SensorField::Spp),
+            (spec(ortho.clone(), 1, 95.0), SensorField::ViewZenith),
+            (spec(camera(200.0), 1, 0.0), SensorField::FieldOfView),
+            (
+                spec(SensorKind::Brf { cells: 4 }, 1, 0.0),
+                SensorField::Boundary,
+            ),
+        ];
+        for (spec, want) in cases {
+            match Pass::new(&scene, &spec) {
+                Err(e @ Error::Sensor { .. }) => {
+                    let text = e.to_string();
+                    let Error::Sensor {
+                        sensor,
+                        field,
+                        message,
+                    } = e
+                    else {
+                        unreachable!()
+                    };
+                    assert_eq!((sensor.as_str(), field), ("s", want), "{text}");
+                    assert_eq!(text, format!("sensor `s`: {message}"));
+                }
+                other => panic!("{want:?}: expected a sensor error, got {other:?}"),
+            }
+        }
+        let pass = Pass::new(&scene, &spec(camera(60.0), 1, 0.0)).expect("a good camera");
+        assert_eq!(pass.spec.sensors[0].name, "s", "the pass keeps its spec");
+    }
+}
