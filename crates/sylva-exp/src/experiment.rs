@@ -31,11 +31,13 @@ mod load;
 mod materials;
 mod objects;
 mod placement;
+mod reuse;
 mod sensor;
 mod sensors;
 mod validate;
 
 pub use load::{from_str, load};
+pub use reuse::GeometryKey;
 pub(crate) use validate::Validator;
 
 pub use sensors::{

@@ -267,3 +267,27 @@ fn render_scene_writes_what_execute_then_write_does() {
     assert_eq!(listed_a, listed_b);
     assert_eq!(listed_b.len(), names.len(), "every file is reported once");
 }
+
+#[test]
+fn a_scene_reused_for_new_optics_equals_a_fresh_build() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let exp = experiment(dir.path());
+    let file = dir.path().join("bright.yaml");
+    std::fs::write(&file, EXP.replace("reflectance: 0.45", "reflectance: 0.5")).expect("write");
+    let bright = sylva_exp::load(&file).expect("valid");
+    let file = dir.path().join("dense.yaml");
+    std::fs::write(&file, EXP.replace("lai: 2", "lai: 3")).expect("write");
+    let dense = sylva_exp::load(&file).expect("valid");
+    assert_eq!(
+        exp.geometry_key(),
+        bright.geometry_key(),
+        "optics change no geometry"
+    );
+    assert_ne!(exp.geometry_key(), dense.geometry_key(), "LAI does");
+    let mut scene = exp.build_scene().expect("scene");
+    let fresh = bright.build_scene().expect("scene");
+    assert_ne!(scene.content_hash(), fresh.content_hash());
+    bright.set_materials(&mut scene).expect("materials");
+    assert_eq!(scene.content_hash(), fresh.content_hash());
+    assert_eq!(scene.geometry_hash(), fresh.geometry_hash());
+}

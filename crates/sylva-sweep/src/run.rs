@@ -10,11 +10,11 @@ use serde::{Deserialize, Serialize};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use sylva_exp::schema::SceneDef;
+use sylva_exp::experiment::GeometryKey;
 use sylva_exp::summary::band_tables;
-use sylva_exp::{write_atomic, Experiment, Object, RunInfo, RunResult, SummaryRow};
+use sylva_exp::{write_atomic, RunInfo, RunResult, SummaryRow};
 use sylva_render::{NoProgress, Progress, Renderer, Timing};
-use sylva_scene::{Scene, Tile};
+use sylva_scene::Scene;
 
 /// Timing stages by which a renderer reports building an acceleration structure. A render
 /// counts as an acceleration build when it reports a non-zero time for any of them; renderers
@@ -191,43 +191,6 @@ pub(crate) fn write_table_files(
     json.push('\n');
     write_atomic(&done_path, json.as_bytes())?;
     Ok(vec![csv, pq, done_path])
-}
-
-/// What the scene of a point depends on: equal keys give equal scenes (up to materials).
-#[derive(Clone, Debug, PartialEq)]
-struct GeometryKey {
-    scene: SceneDef,
-    seed: u64,
-    tile: Tile,
-    objects: Vec<Object>,
-    dem: Option<PathBuf>,
-    ground: Option<u32>,
-}
-
-impl GeometryKey {
-    fn of(exp: &Experiment) -> GeometryKey {
-        GeometryKey {
-            scene: exp.source.scene.clone(),
-            seed: exp.seed,
-            tile: exp.tile,
-            objects: exp.objects.clone(),
-            dem: exp.dem.clone(),
-            ground: exp.ground,
-        }
-    }
-}
-
-/// Gives `scene` (built for an experiment of the same geometry) the materials of `exp`, exactly
-/// as [`Experiment::build_scene`] would.
-fn set_materials(scene: &mut Scene, exp: &Experiment) -> std::result::Result<(), sylva_exp::Error> {
-    let mut fresh = Scene::new(exp.tile);
-    for m in &exp.materials {
-        m.validate()
-            .map_err(|e| sylva_exp::Error::Scene(sylva_scene::Error::Invalid(e)))?;
-        fresh.add_material(m.clone());
-    }
-    scene.materials = fresh.materials;
-    Ok(())
 }
 
 /// The table rows of point `point` with parameter `values` from its summary rows.
@@ -562,11 +525,12 @@ impl PointRunner {
         render_progress: &dyn Progress,
     ) -> std::result::Result<Vec<Row>, PointFailure> {
         let exp = sweep.experiment(k).map_err(PointFailure::Point)?;
-        let key = GeometryKey::of(&exp);
+        let key = exp.geometry_key();
         let t = Instant::now();
         match self.scene.as_mut() {
             Some((old, s)) if *old == key => {
-                set_materials(s, &exp).map_err(|e| PointFailure::Point(sweep.point_error(k, e)))?;
+                exp.set_materials(s)
+                    .map_err(|e| PointFailure::Point(sweep.point_error(k, e)))?;
             }
             _ => {
                 // Free the old scene before building the new one.
