@@ -148,6 +148,11 @@ fn a_file_over_its_cap_is_not_read() {
     let (r, peak) = peak_of(|| sylva_scene::input::read_capped(Path::new("/dev/zero"), 1 << 40));
     assert!(r.unwrap_err().to_string().contains("not a regular file"));
     assert!(peak < 64 * 1024, "refusing /dev/zero took {peak} bytes");
+    // The experiment loader reads through it (the corpus cannot hold a link to /dev/zero: the
+    // repository's own checks read every tracked file).
+    let (e, peak) = peak_of(|| err_text(sylva_exp::load(Path::new("/dev/zero"))));
+    assert!(e.contains("/dev/zero: is not a regular file"), "{e}");
+    assert!(peak < 64 * 1024, "loading /dev/zero took {peak} bytes");
 }
 
 #[test]
