@@ -18,6 +18,12 @@ use sylva_scene::Scene;
 /// Edge of a square pixel tile, the unit of parallel work.
 pub const TILE: u32 = 8;
 
+/// Paths per pass over a view's tiles, about: a round of more samples than this over the
+/// view's pixels is taken in blocks of samples, with a check of [`Progress::cancelled`]
+/// between blocks (besides the check before each tile), so that a small image at many samples
+/// per pixel stops promptly too.
+const CANCEL_CHECK_PATHS: u64 = 1 << 18;
+
 /// The CPU reference renderer: an instanced two-level BVH and the path loop of
 /// docs/PHYSICS_CHOICES.md on a rayon thread pool.
 ///
@@ -145,7 +151,7 @@ impl Renderer for CpuRenderer {
                     .take_while(|v| v.sensor == pv.sensor && v.camera == PassCamera::Brf)
                     .count();
                 let group = &pass.views[i..j];
-                let (images, r) = render_brf(pool, &world, &pass, group, &sensor.name, progress);
+                let (images, r) = render_brf(pool, &world, &pass, group, &sensor.name, progress)?;
                 rays += r;
                 for (v, (bands, spp)) in group.iter().zip(images) {
                     views.push(ViewImage {
@@ -168,7 +174,7 @@ impl Renderer for CpuRenderer {
             } else {
                 format!("{}_{}", sensor.name, view.label)
             };
-            let img = render_view(pool, &world, &pass, pv, &name, progress);
+            let img = render_view(pool, &world, &pass, pv, &name, progress)?;
             rays += img.rays;
             views.push(ViewImage {
                 sensor: sensor.name.clone(),
@@ -213,6 +219,10 @@ struct ViewOut {
 
 /// Renders one image view (orthographic or camera) over tiles in parallel, in rounds while
 /// `next_round` asks for more samples (one round without a target).
+///
+/// # Errors
+/// [`sylva_render::Error::Cancelled`] when `progress` asks to stop: tiles not yet started are
+/// skipped, and the round's partial sums are discarded.
 fn render_view(
     pool: &rayon::ThreadPool,
     world: &World,
@@ -220,7 +230,7 @@ fn render_view(
     pv: &PassView,
     name: &str,
     progress: &dyn Progress,
-) -> ViewOut {
+) -> sylva_render::Result<ViewOut> {
     let (w, h) = (pv.grid.width, pv.grid.height);
     let tiles_x = w.div_ceil(TILE);
     let tiles_y = h.div_ceil(TILE);
@@ -250,31 +260,46 @@ fn render_view(
             format!("render {name} (to {total} spp)")
         };
         progress.start(&what, w as u64 * h as u64 * (total - done) as u64);
-        let tile_rays: Vec<u64> = pool.install(|| {
-            tiles
-                .par_iter_mut()
-                .enumerate()
-                .map(|(ti, px)| {
-                    let (c0, r0, c1, _) = tile_rect(ti as u32);
-                    let tw = c1 - c0;
-                    let mut rays = 0u64;
-                    for (k, p) in px.iter_mut().enumerate() {
-                        let k = k as u32;
-                        let (col, row) = (c0 + k % tw, r0 + k / tw);
-                        render_pixel(world, pass, pv, col, row, round.clone(), p, &mut rays);
-                    }
-                    progress.advance(px.len() as u64 * round.len() as u64);
-                    rays
-                })
-                .collect()
-        });
+        // The round in blocks of samples, so that a cancel is seen between blocks even when
+        // the image is one tile; each pixel still adds its samples in sample order.
+        let block = (CANCEL_CHECK_PATHS / (w as u64 * h as u64).max(1)).max(1) as u32;
+        let mut s0 = round.start;
+        while s0 < round.end {
+            let samples = s0..round.end.min(s0.saturating_add(block));
+            let tile_rays: Vec<u64> = pool.install(|| {
+                tiles
+                    .par_iter_mut()
+                    .enumerate()
+                    .map(|(ti, px)| {
+                        if progress.cancelled() {
+                            return 0;
+                        }
+                        let (c0, r0, c1, _) = tile_rect(ti as u32);
+                        let tw = c1 - c0;
+                        let mut rays = 0u64;
+                        for (k, p) in px.iter_mut().enumerate() {
+                            let k = k as u32;
+                            let (col, row) = (c0 + k % tw, r0 + k / tw);
+                            render_pixel(world, pass, pv, col, row, samples.clone(), p, &mut rays);
+                        }
+                        progress.advance(px.len() as u64 * samples.len() as u64);
+                        rays
+                    })
+                    .collect()
+            });
+            if progress.cancelled() {
+                progress.finish();
+                return Err(sylva_render::Error::Cancelled);
+            }
+            rays += tile_rays.iter().sum::<u64>();
+            s0 = samples.end;
+        }
         progress.finish();
-        rays += tile_rays.iter().sum::<u64>();
         done = total;
         let out = assemble(pass, pv, &tiles, &tile_rect, done);
         match next_round(pass, pv, &out.bands, done) {
             Some(t) => total = t,
-            None => return ViewOut { rays, ..out },
+            None => return Ok(ViewOut { rays, ..out }),
         }
     }
 }
@@ -324,6 +349,9 @@ fn assemble(
     }
 }
 
+/// One direction of a brf sensor: its band images and the spp used.
+type DirectionImages = (Vec<BandImage>, u32);
+
 /// Cells per unit of parallel work of a brf sensor.
 const BRF_CHUNK: usize = 16;
 
@@ -331,6 +359,10 @@ const BRF_CHUNK: usize = 16;
 /// `next_round` asks for more samples for any direction; returns each direction's band images
 /// (1 × 1: the tile's mean radiance and its standard error) with the spp used,
 /// and the rays traced.
+///
+/// # Errors
+/// [`sylva_render::Error::Cancelled`] when `progress` asks to stop (checked between chunks of
+/// cells).
 fn render_brf(
     pool: &rayon::ThreadPool,
     world: &World,
@@ -338,7 +370,7 @@ fn render_brf(
     group: &[PassView],
     name: &str,
     progress: &dyn Progress,
-) -> (Vec<(Vec<BandImage>, u32)>, u64) {
+) -> sylva_render::Result<(Vec<DirectionImages>, u64)> {
     let grid = group[0].grid;
     let cells = (grid.width * grid.height) as usize;
     let n = pass.n_bands;
@@ -359,6 +391,9 @@ fn render_brf(
             sums.par_chunks_mut(BRF_CHUNK * stride)
                 .enumerate()
                 .map(|(ci, chunk)| {
+                    if progress.cancelled() {
+                        return 0;
+                    }
                     let mut scratch = brf::Scratch::new(k);
                     let mut rays = 0u64;
                     for (j, cell_sums) in chunk.chunks_mut(stride).enumerate() {
@@ -382,6 +417,9 @@ fn render_brf(
                 .collect()
         });
         progress.finish();
+        if progress.cancelled() {
+            return Err(sylva_render::Error::Cancelled);
+        }
         rays += chunk_rays.iter().sum::<u64>();
         done = total;
         let images: Vec<Vec<BandImage>> = (0..k)
@@ -398,7 +436,7 @@ fn render_brf(
             .max();
         match next {
             Some(t) => total = t,
-            None => return (images.into_iter().map(|b| (b, done)).collect(), rays),
+            None => return Ok((images.into_iter().map(|b| (b, done)).collect(), rays)),
         }
     }
 }
@@ -551,5 +589,85 @@ mod tests {
             .render(&moved, &spec, &progress)
             .expect("render");
         assert_eq!(d.views, fresh.views);
+    }
+
+    /// Asks to stop once `after` units are done, and counts the units done.
+    struct CancelAfter {
+        after: u64,
+        total: std::sync::atomic::AtomicU64,
+        done: std::sync::atomic::AtomicU64,
+    }
+
+    impl Progress for CancelAfter {
+        fn start(&self, _: &str, total: u64) {
+            self.total
+                .fetch_add(total, std::sync::atomic::Ordering::SeqCst);
+        }
+        fn advance(&self, n: u64) {
+            self.done.fetch_add(n, std::sync::atomic::Ordering::SeqCst);
+        }
+        fn finish(&self) {}
+        fn cancelled(&self) -> bool {
+            self.done.load(std::sync::atomic::Ordering::SeqCst) >= self.after
+        }
+    }
+
+    /// A cancelled progress stops the render between tiles with `Error::Cancelled`, most
+    /// tiles unrendered, and the renderer renders normally afterwards.
+    #[test]
+    fn a_cancelled_progress_stops_the_render_between_tiles() {
+        let mut spec = small_spec();
+        // 80 × 80 pixels: 100 tiles of 8 × 8.
+        spec.sensors[0].kind = sylva_render::SensorKind::Orthographic {
+            resolution_m: 0.05,
+            footprint: None,
+            z_ref: None,
+        };
+        let scene = small_scene(0.2, 1.0);
+        let mut r = CpuRenderer::new(Some(2));
+        let progress = CancelAfter {
+            after: 1,
+            total: 0.into(),
+            done: 0.into(),
+        };
+        let e = r.render(&scene, &spec, &progress).expect_err("cancelled");
+        assert!(matches!(e, sylva_render::Error::Cancelled), "{e:?}");
+        let (done, total) = (
+            progress.done.load(std::sync::atomic::Ordering::SeqCst),
+            progress.total.load(std::sync::atomic::Ordering::SeqCst),
+        );
+        assert_eq!(total, 80 * 80 * 4);
+        // At most one tile per thread was under way when the flag went up.
+        assert!(done <= 2 * 64 * 4, "{done} of {total} samples done");
+        // Stopped before any sample: nothing rendered at all.
+        let never = CancelAfter {
+            after: 0,
+            total: 0.into(),
+            done: 0.into(),
+        };
+        let e = r.render(&scene, &spec, &never).expect_err("cancelled");
+        assert!(matches!(e, sylva_render::Error::Cancelled), "{e:?}");
+        assert_eq!(never.done.load(std::sync::atomic::Ordering::SeqCst), 0);
+        // One tile at many samples per pixel stops between blocks of samples.
+        let mut one_tile = small_spec();
+        one_tile.sensors[0].spp = 1_000_000;
+        let progress = CancelAfter {
+            after: 1,
+            total: 0.into(),
+            done: 0.into(),
+        };
+        let e = r
+            .render(&scene, &one_tile, &progress)
+            .expect_err("cancelled");
+        assert!(matches!(e, sylva_render::Error::Cancelled), "{e:?}");
+        let done = progress.done.load(std::sync::atomic::Ordering::SeqCst);
+        assert!(done <= CANCEL_CHECK_PATHS, "{done} samples done");
+        // The renderer is unharmed: the next render equals a fresh renderer's.
+        let progress = sylva_render::NoProgress;
+        let a = r.render(&scene, &spec, &progress).expect("render");
+        let b = CpuRenderer::new(Some(1))
+            .render(&scene, &spec, &progress)
+            .expect("render");
+        assert_eq!(a.views, b.views);
     }
 }

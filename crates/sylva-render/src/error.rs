@@ -17,6 +17,9 @@ pub enum Error {
         /// What happened.
         message: String,
     },
+    /// The caller cancelled the render ([`crate::Progress::cancelled`]).
+    #[error("the render was cancelled")]
+    Cancelled,
 }
 
 /// Result of rendering.

@@ -28,6 +28,12 @@ pub trait Progress: Sync {
     fn advance(&self, n: u64);
     /// The stage is done.
     fn finish(&self);
+    /// Whether the caller asks the render to stop (Ctrl-C in the Python package): renderers
+    /// check it between units of work (tiles, launches) and then return
+    /// [`Error::Cancelled`]. Never, by default.
+    fn cancelled(&self) -> bool {
+        false
+    }
 }
 
 /// A [`Progress`] that reports nothing.

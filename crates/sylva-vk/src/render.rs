@@ -883,6 +883,9 @@ impl Trace<'_> {
                     samples: kk,
                     ..*base
                 };
+                if self.progress.cancelled() {
+                    return Err(Error::Render(sylva_render::Error::Cancelled));
+                }
                 let t = Instant::now();
                 self.r.launch(self.p, &launch, w, nrows, views)?;
                 self.clock.trace_s += t.elapsed().as_secs_f64();
