@@ -35,6 +35,7 @@ pub use experiment::{
 };
 pub use limits::{Limits, LimitsDef};
 pub use output::{
-    anisotropy_rows, band_mean_value, write_outputs, OutputReport, Quantity, RunInfo, SummaryRow,
+    anisotropy_rows, band_mean_value, band_products, write_outputs, BandProducts, OutputReport,
+    Quantity, RunInfo, SummaryRow,
 };
 pub use run::{render_scene, run, RunOptions, RunReport};

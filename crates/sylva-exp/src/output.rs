@@ -165,17 +165,17 @@ const UNIT_BT: &str = "K";
 /// Unit of band-mean spectral radiance.
 const UNIT_RADIANCE: &str = "W m-2 sr-1 um-1";
 
-/// Per-pixel products of one band of one view.
-struct BandProducts {
+/// Per-pixel products of one band of one view: the EXR's channels of the band.
+pub struct BandProducts {
     /// (channel name, values) in writing order: first the band's value (BRF, or BT in thermal
     /// bands) and its standard error, the two bands of the view's GeoTIFF.
-    channels: Vec<(String, Vec<f32>)>,
+    pub channels: Vec<(String, Vec<f32>)>,
     /// The unit of each channel.
-    units: Vec<&'static str>,
+    pub units: Vec<&'static str>,
     /// BT per pixel for thermal bands (for the quick look).
-    bt: Option<Vec<f32>>,
+    pub bt: Option<Vec<f32>>,
     /// BRF per pixel for reflective bands.
-    brf: Option<Vec<f32>>,
+    pub brf: Option<Vec<f32>>,
 }
 
 /// A band's summary value from an image-mean radiance `m` and its standard error `e`: BRF
@@ -222,7 +222,11 @@ pub fn anisotropy_rows(rows: &[SummaryRow], band: &str) -> Vec<SummaryRow> {
         .collect()
 }
 
-fn band_products(
+/// The per-pixel products of band `name` of a view from its radiance image `img`: BRF
+/// (π · radiance) without a Planck table, else the brightness temperature and its delta-method
+/// error (NaN where the radiance is ≤ 0), the radiance, and with `band_centre` the band-centre
+/// temperature.
+pub fn band_products(
     name: &str,
     img: &sylva_render::BandImage,
     table: Option<&PlanckTable>,

@@ -49,8 +49,8 @@ pub use progress::{
     eta, format_eta, format_progress, rate, NoSweepProgress, PointsAsProgress, SweepProgress,
 };
 pub use run::{
-    point_dir, read_done, run_sweep, stem, summary_rows, sweep_hash, table_rows, DoneFile,
-    SweepOptions, SweepReport, ACCEL_STAGES,
+    point_dir, read_done, run_sweep, stem, summary_rows, summary_rows_cached, sweep_hash,
+    table_rows, DoneFile, PlanckCache, SceneCache, SweepOptions, SweepReport, ACCEL_STAGES,
 };
 pub use sweep::{from_str, load, Point, Shard, Sweep};
 pub use table::{read_parquet, Row, Table};

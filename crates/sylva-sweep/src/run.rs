@@ -245,10 +245,11 @@ pub fn summary_rows(exp: &Experiment, render: &Render) -> Vec<SummaryRow> {
 /// Planck tables by band range, kept across the points of a sweep (building one takes
 /// milliseconds, as long as a small render).
 #[derive(Default)]
-pub(crate) struct PlanckCache(Vec<([u64; 2], PlanckTable)>);
+pub struct PlanckCache(Vec<([u64; 2], PlanckTable)>);
 
 impl PlanckCache {
-    fn get(&mut self, r: [f64; 2]) -> PlanckTable {
+    /// The table of band range `r` (µm), built on first use.
+    pub fn get(&mut self, r: [f64; 2]) -> PlanckTable {
         let key = [r[0].to_bits(), r[1].to_bits()];
         if let Some((_, t)) = self.0.iter().find(|(k, _)| *k == key) {
             return t.clone();
@@ -259,7 +260,8 @@ impl PlanckCache {
     }
 }
 
-pub(crate) fn summary_rows_cached(
+/// [`summary_rows`] with the Planck tables of `cache` (a loop of runs keeps one).
+pub fn summary_rows_cached(
     exp: &Experiment,
     render: &Render,
     cache: &mut PlanckCache,
@@ -626,11 +628,62 @@ impl PointFailure {
     }
 }
 
+/// The last scene built, kept for the next experiment of the same geometry (its `scene:` keys,
+/// seed, tile, objects, DEM and ground): that one gets the scene with its own materials, exactly
+/// as [`Experiment::build_scene`] would build it. Sweeps and the Python package keep one.
+#[derive(Default)]
+pub struct SceneCache {
+    scene: Option<(GeometryKey, Scene)>,
+    builds: usize,
+}
+
+impl SceneCache {
+    /// The scene of `exp`, built when its geometry differs from the cached scene's, else the
+    /// cached scene with `exp`'s materials; the flag says whether it was built.
+    ///
+    /// # Errors
+    /// As [`Experiment::build_scene`] (the cache is then empty).
+    pub fn scene(
+        &mut self,
+        exp: &Experiment,
+    ) -> std::result::Result<(&Scene, bool), sylva_exp::Error> {
+        let key = GeometryKey::of(exp);
+        let built = match self.scene.as_mut() {
+            Some((old, s)) if *old == key => {
+                set_materials(s, exp)?;
+                false
+            }
+            _ => {
+                // Free the old scene before building the new one.
+                drop(self.scene.take());
+                let s = exp.build_scene()?;
+                self.builds += 1;
+                self.scene = Some((key, s));
+                true
+            }
+        };
+        Ok((
+            &self.scene.as_ref().expect("built or reused above").1,
+            built,
+        ))
+    }
+
+    /// Forgets the cached scene (after a failed render, whose state is not trusted).
+    pub fn clear(&mut self) {
+        self.scene = None;
+    }
+
+    /// Scenes built so far.
+    pub fn builds(&self) -> usize {
+        self.builds
+    }
+}
+
 /// Renders points one after another on one renderer, keeping the last point's scene for the
 /// next point of the same geometry.
 #[derive(Default)]
 pub(crate) struct PointRunner {
-    scene: Option<(GeometryKey, Scene)>,
+    scenes: SceneCache,
     planck: PlanckCache,
     pub stats: RunStats,
 }
@@ -647,24 +700,13 @@ impl PointRunner {
         render_progress: &dyn Progress,
     ) -> std::result::Result<Vec<Row>, PointFailure> {
         let exp = sweep.experiment(k).map_err(PointFailure::Point)?;
-        let key = GeometryKey::of(&exp);
         let t = Instant::now();
-        match self.scene.as_mut() {
-            Some((old, s)) if *old == key => {
-                set_materials(s, &exp).map_err(|e| PointFailure::Point(sweep.point_error(k, e)))?;
-            }
-            _ => {
-                // Free the old scene before building the new one.
-                drop(self.scene.take());
-                let s = exp
-                    .build_scene()
-                    .map_err(|e| PointFailure::Point(sweep.point_error(k, e)))?;
-                self.stats.scene_builds += 1;
-                self.scene = Some((key, s));
-            }
-        }
+        let (s, built) = self
+            .scenes
+            .scene(&exp)
+            .map_err(|e| PointFailure::Point(sweep.point_error(k, e)))?;
+        self.stats.scene_builds += usize::from(built);
         self.stats.t_generate += t.elapsed().as_secs_f64();
-        let s = &self.scene.as_ref().expect("built or reused above").1;
 
         // The --spp override is budgeted per point, as `sylva run` does (limits.max_samples).
         exp.check_spp_override(settings.spp)
@@ -676,7 +718,7 @@ impl PointRunner {
             Err(e) => {
                 let device = matches!(e, sylva_render::Error::Backend { .. });
                 // Nothing of a failed render's device state is trusted: rebuild the scene too.
-                self.scene = None;
+                self.scenes.clear();
                 let err = sweep.point_error(k, sylva_exp::Error::Render(e));
                 return Err(if device {
                     PointFailure::Device(err)
