@@ -1,0 +1,432 @@
+//! `sylva._sylva`, the native module of the Python package `sylva` (python/sylva): experiments
+//! edited by key path and validated as the CLI validates them ([`doc`]), sessions whose render
+//! thread keeps the renderer and the scene cache across runs ([`worker`], [`engine`]), and the
+//! in-memory results of a run.
+//!
+//! Key design decisions:
+//! - **Values cross as JSON text and raw bytes.** Python values go through `json.dumps` into
+//!   YAML values; images come back as little-endian `f32` bytes that numpy views without a
+//!   parser. The module needs no numpy headers and stays one abi3 wheel.
+//! - **The render runs on the session's own thread.** The Python thread waits without the GIL
+//!   and checks for signals every 50 ms; Ctrl-C sets the cancel flag that renderers check
+//!   between tiles (CPU) and launches (Vulkan), and raises KeyboardInterrupt once the render
+//!   has stopped.
+//! - **No panic crosses into Python.** Every entry point catches panics and raises
+//!   `sylva.InternalError`; the render thread makes its engine afresh after one.
+#![warn(missing_docs)]
+
+pub mod doc;
+pub mod engine;
+pub mod worker;
+
+use doc::Doc;
+use engine::{Backend, EngineOptions, Outcome, SUMMARY_COLUMNS};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict, PyList};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::PathBuf;
+use worker::{CallError, Worker};
+
+create_exception!(
+    _sylva,
+    ValidationError,
+    PyValueError,
+    "An invalid experiment or edit: the message is the CLI's (file:line:column: key: problem)."
+);
+create_exception!(
+    _sylva,
+    SylvaError,
+    PyRuntimeError,
+    "A run failed: the renderer, a device, or a file."
+);
+create_exception!(
+    _sylva,
+    InternalError,
+    PyRuntimeError,
+    "A bug in Sylva (a Rust panic, caught at the boundary)."
+);
+
+/// The Python exception of a Sylva error: [`ValidationError`] for the experiment's problems
+/// (with the CLI's message), [`SylvaError`] for the rest.
+fn to_py(e: sylva_exp::Error) -> PyErr {
+    match e {
+        sylva_exp::Error::Invalid(_) | sylva_exp::Error::Generate { .. } => {
+            ValidationError::new_err(e.to_string())
+        }
+        other => SylvaError::new_err(other.to_string()),
+    }
+}
+
+fn internal(message: &str) -> PyErr {
+    InternalError::new_err(format!(
+        "internal error: {message}\nthis is a bug in sylva {}; please report it with the \
+         experiment file and this message",
+        env!("CARGO_PKG_VERSION")
+    ))
+}
+
+/// Runs `f`, turning a panic into [`InternalError`].
+fn guarded<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(r) => r,
+        Err(p) => {
+            let what = p
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "panic".into());
+            Err(internal(&what))
+        }
+    }
+}
+
+fn from_call<R>(r: Result<R, CallError<sylva_exp::Error>>) -> PyResult<R> {
+    match r {
+        Ok(v) => Ok(v),
+        Err(CallError::Job(e)) => Err(to_py(e)),
+        Err(CallError::Panic(m)) => Err(internal(&m)),
+        Err(CallError::Interrupted(e)) => Err(e),
+    }
+}
+
+fn json_value(text: &str) -> PyResult<serde_yaml_ng::Value> {
+    serde_json::from_str(text).map_err(|e| PyValueError::new_err(format!("not a value: {e}")))
+}
+
+/// A validated experiment (the Python `sylva.Experiment` wraps it).
+#[pyclass(module = "sylva._sylva", name = "Experiment")]
+#[derive(Clone)]
+struct PyExperiment {
+    doc: Doc,
+}
+
+#[pymethods]
+impl PyExperiment {
+    /// Reads and validates an experiment file.
+    #[staticmethod]
+    fn from_yaml(path: PathBuf) -> PyResult<Self> {
+        guarded(|| {
+            Ok(PyExperiment {
+                doc: Doc::load(&path).map_err(to_py)?,
+            })
+        })
+    }
+
+    /// Validates experiment YAML (or JSON) `text` as if read from `file`.
+    #[staticmethod]
+    fn from_text(text: String, file: PathBuf) -> PyResult<Self> {
+        guarded(|| {
+            Ok(PyExperiment {
+                doc: Doc::from_text(text, &file).map_err(to_py)?,
+            })
+        })
+    }
+
+    /// The value at a key path, as JSON text.
+    fn get_json(&self, key: &str) -> PyResult<String> {
+        guarded(|| {
+            let v = self.doc.get(key).map_err(to_py)?;
+            serde_json::to_string(v).map_err(|e| SylvaError::new_err(e.to_string()))
+        })
+    }
+
+    /// Sets `(key path, JSON text)` pairs and validates the result once; nothing changes on
+    /// error.
+    fn set_json(&mut self, edits: Vec<(String, String)>) -> PyResult<()> {
+        guarded(|| {
+            let edits = edits
+                .into_iter()
+                .map(|(k, v)| Ok((k, json_value(&v)?)))
+                .collect::<PyResult<Vec<_>>>()?;
+            self.doc.set(&edits).map_err(to_py)
+        })
+    }
+
+    /// The whole document as JSON text.
+    fn to_json(&self) -> PyResult<String> {
+        guarded(|| {
+            serde_json::to_string(self.doc.value()).map_err(|e| SylvaError::new_err(e.to_string()))
+        })
+    }
+
+    /// The experiment as YAML text.
+    fn yaml(&self) -> String {
+        self.doc.yaml()
+    }
+
+    /// The experiment file (relative paths in it are relative to its folder).
+    #[getter]
+    fn file(&self) -> PathBuf {
+        self.doc.file().to_path_buf()
+    }
+
+    /// The experiment's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.doc.exp.name.clone()
+    }
+
+    /// A copy.
+    fn copy(&self) -> Self {
+        self.clone()
+    }
+}
+
+/// A render thread with its renderer and scene cache, kept across runs.
+#[pyclass(module = "sylva._sylva", name = "Session")]
+struct PySession {
+    worker: Worker,
+    options: EngineOptions,
+}
+
+/// One sweep point's rows: values and standard errors.
+type PointRows = (Vec<f64>, Vec<f64>);
+
+#[pymethods]
+impl PySession {
+    /// A session on `backend` (`auto`, `vulkan`, `cpu`), Vulkan `device`, CPU `threads`.
+    #[new]
+    #[pyo3(signature = (backend = "auto", device = None, threads = None))]
+    fn new(backend: &str, device: Option<String>, threads: Option<usize>) -> PyResult<Self> {
+        guarded(|| {
+            let backend = Backend::parse(backend).ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "backend `{backend}`: expected `auto`, `vulkan` or `cpu`"
+                ))
+            })?;
+            let options = EngineOptions {
+                backend,
+                device,
+                threads,
+            };
+            let worker = Worker::start(options.clone())
+                .map_err(|e| SylvaError::new_err(format!("cannot start a render thread: {e}")))?;
+            Ok(PySession { worker, options })
+        })
+    }
+
+    /// Runs `exp` with every sensor's `spp`, or `spp` for all.
+    #[pyo3(signature = (exp, spp = None))]
+    fn run(&self, py: Python<'_>, exp: &PyExperiment, spp: Option<u32>) -> PyResult<PyRunOutput> {
+        guarded(|| {
+            let exp = exp.doc.exp.clone();
+            let r = self
+                .worker
+                .call(py, move |engine, cancel| engine.run(&exp, spp, cancel));
+            Ok(PyRunOutput {
+                outcome: from_call(r)?,
+            })
+        })
+    }
+
+    /// Runs the points of a sweep: each point sets the key paths `keys` to its values (JSON
+    /// text of a list of lists) in a copy of `exp`. Returns the row keys `(sensor, label,
+    /// view_zenith, view_azimuth, band, quantity)` of the first point and each point's values
+    /// and standard errors.
+    #[pyo3(signature = (exp, keys, points_json, spp = None))]
+    #[allow(clippy::type_complexity)]
+    fn run_points(
+        &self,
+        py: Python<'_>,
+        exp: &PyExperiment,
+        keys: Vec<String>,
+        points_json: &str,
+        spp: Option<u32>,
+    ) -> PyResult<(
+        Vec<(String, String, f64, f64, String, String)>,
+        Vec<PointRows>,
+    )> {
+        guarded(|| {
+            let points: Vec<Vec<serde_yaml_ng::Value>> = serde_json::from_str(points_json)
+                .map_err(|e| PyValueError::new_err(format!("points: {e}")))?;
+            let mut doc = exp.doc.clone();
+            let r = self.worker.call(py, move |engine, cancel| {
+                let mut keys_of_rows = None;
+                let mut out = Vec::with_capacity(points.len());
+                for values in points {
+                    let edits: Vec<(String, serde_yaml_ng::Value)> =
+                        keys.iter().cloned().zip(values).collect();
+                    doc.set(&edits)?;
+                    let o = engine.run(&doc.exp, spp, cancel)?;
+                    let row_keys: Vec<_> = o
+                        .summary
+                        .iter()
+                        .map(|r| {
+                            (
+                                r.sensor.clone(),
+                                r.label.clone(),
+                                r.view_zenith,
+                                r.view_azimuth,
+                                r.band.clone(),
+                                r.quantity.as_str().to_string(),
+                            )
+                        })
+                        .collect();
+                    let same = |k: &Vec<(String, String, f64, f64, String, String)>| {
+                        k.len() == row_keys.len()
+                            && k.iter()
+                                .zip(&row_keys)
+                                .all(|(a, b)| (&a.0, &a.1, &a.4, &a.5) == (&b.0, &b.1, &b.4, &b.5))
+                    };
+                    match &keys_of_rows {
+                        None => keys_of_rows = Some(row_keys),
+                        Some(k) if same(k) => {}
+                        Some(_) => {
+                            return Err(sylva_exp::Error::Output {
+                                path: doc.file().to_path_buf(),
+                                message: "sweep points give different summary rows (a sweep \
+                                          may not change the sensors, views or bands)"
+                                    .into(),
+                            })
+                        }
+                    }
+                    out.push((
+                        o.summary.iter().map(|r| r.value).collect(),
+                        o.summary.iter().map(|r| r.stderr).collect(),
+                    ));
+                }
+                Ok((keys_of_rows.unwrap_or_default(), out))
+            });
+            from_call(r)
+        })
+    }
+
+    /// `(scene_builds, renders, accel_builds)` of this session so far.
+    fn counts(&self, py: Python<'_>) -> PyResult<(usize, usize, usize)> {
+        guarded(|| {
+            let r = self
+                .worker
+                .call(py, |engine, _| Ok::<_, sylva_exp::Error>(engine.counts()));
+            from_call(r)
+        })
+    }
+
+    /// The backend asked for.
+    #[getter]
+    fn backend(&self) -> &'static str {
+        self.options.backend.name()
+    }
+}
+
+/// The in-memory result of a run.
+#[pyclass(module = "sylva._sylva", name = "RunOutput")]
+struct PyRunOutput {
+    outcome: Outcome,
+}
+
+#[pymethods]
+impl PyRunOutput {
+    /// The summary rows as columns: `{column: list}` in `summary.csv`'s column order.
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        guarded(|| {
+            let rows = &self.outcome.summary;
+            let d = PyDict::new(py);
+            for c in SUMMARY_COLUMNS {
+                let col = match c {
+                    "sensor" => PyList::new(py, rows.iter().map(|r| r.sensor.as_str()))?,
+                    "view_zenith" => PyList::new(py, rows.iter().map(|r| r.view_zenith))?,
+                    "view_azimuth" => PyList::new(py, rows.iter().map(|r| r.view_azimuth))?,
+                    "band" => PyList::new(py, rows.iter().map(|r| r.band.as_str()))?,
+                    "quantity" => PyList::new(py, rows.iter().map(|r| r.quantity.as_str()))?,
+                    "value" => PyList::new(py, rows.iter().map(|r| r.value))?,
+                    "stderr" => PyList::new(py, rows.iter().map(|r| r.stderr))?,
+                    other => return Err(internal(&format!("unknown summary column {other}"))),
+                };
+                d.set_item(c, col)?;
+            }
+            Ok(d)
+        })
+    }
+
+    /// Per sensor, a dict: name, kind, width, height, views (label, zenith, azimuth,
+    /// signed_zenith), bands, quantities, units, wavelength ranges, `value` and `stderr`
+    /// (little-endian f32 bytes, view × band × row × column), `map` (orthographic:
+    /// x and y edges, z_ref), `pose` (cameras, JSON), `crs`, `origin`.
+    fn images<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        guarded(|| {
+            let list = PyList::empty(py);
+            for s in &self.outcome.images {
+                let d = PyDict::new(py);
+                d.set_item("name", &s.name)?;
+                d.set_item("kind", s.kind)?;
+                d.set_item("width", s.width)?;
+                d.set_item("height", s.height)?;
+                let views = PyList::empty(py);
+                for v in &s.views {
+                    views.append((&v.label, v.zenith_deg, v.azimuth_deg, v.signed_zenith_deg))?;
+                }
+                d.set_item("views", views)?;
+                d.set_item("bands", &s.bands)?;
+                d.set_item("quantities", &s.quantities)?;
+                d.set_item("units", &s.units)?;
+                d.set_item("wavelength_um", &s.ranges_um)?;
+                d.set_item("value", PyBytes::new(py, bytemuck::cast_slice(&s.value)))?;
+                d.set_item("stderr", PyBytes::new(py, bytemuck::cast_slice(&s.stderr)))?;
+                if let Some(m) = &s.map {
+                    let md = PyDict::new(py);
+                    md.set_item("x", m.x)?;
+                    md.set_item("y", m.y)?;
+                    md.set_item("z_ref", m.z_ref)?;
+                    md.set_item("geotransform", m.geotransform())?;
+                    d.set_item("map", md)?;
+                }
+                if let Some(p) = &s.pose {
+                    let text =
+                        serde_json::to_string(p).map_err(|e| SylvaError::new_err(e.to_string()))?;
+                    d.set_item("pose", text)?;
+                }
+                d.set_item("crs", &self.outcome.crs)?;
+                d.set_item("origin", self.outcome.origin)?;
+                list.append(d)?;
+            }
+            Ok(list)
+        })
+    }
+
+    /// The run's metadata as JSON text.
+    fn metadata_json(&self) -> PyResult<String> {
+        guarded(|| {
+            serde_json::to_string(&self.outcome.metadata)
+                .map_err(|e| SylvaError::new_err(e.to_string()))
+        })
+    }
+
+    /// Writes the files `sylva run` writes into `dir`; returns their paths.
+    fn write(&self, py: Python<'_>, dir: PathBuf) -> PyResult<Vec<PathBuf>> {
+        guarded(|| py.detach(|| self.outcome.write(&dir)).map_err(to_py))
+    }
+}
+
+/// Writes `data` to `path` atomically (a temporary file beside it, then a rename), as every
+/// Sylva output is written.
+#[pyfunction]
+fn write_atomic(py: Python<'_>, path: PathBuf, data: Vec<u8>) -> PyResult<()> {
+    guarded(|| {
+        py.detach(|| sylva_exp::write_atomic(&path, &data))
+            .map_err(to_py)
+    })
+}
+
+/// Panics (tests check that no panic crosses into Python).
+#[pyfunction]
+fn _panic_for_tests() -> PyResult<()> {
+    guarded(|| panic!("a panic on purpose"))
+}
+
+/// The native module.
+#[pymodule]
+fn _sylva(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyExperiment>()?;
+    m.add_class::<PySession>()?;
+    m.add_class::<PyRunOutput>()?;
+    m.add_function(wrap_pyfunction!(write_atomic, m)?)?;
+    m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
+    m.add("ValidationError", m.py().get_type::<ValidationError>())?;
+    m.add("SylvaError", m.py().get_type::<SylvaError>())?;
+    m.add("InternalError", m.py().get_type::<InternalError>())?;
+    m.add("SUMMARY_COLUMNS", SUMMARY_COLUMNS.to_vec())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
