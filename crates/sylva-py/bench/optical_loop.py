@@ -45,6 +45,15 @@ def python_loop(path: Path, values, threads) -> float:
     return seconds
 
 
+def python_sweep(path: Path, values, threads) -> float:
+    exp = sylva.Experiment.from_yaml(path)
+    t = time.perf_counter()
+    lut = sylva.sweep(exp, {KEY: [float(v) for v in values]}, backend="cpu", threads=threads)
+    seconds = time.perf_counter() - t
+    assert lut["nadir_nir_brf"].size == len(values)
+    return seconds
+
+
 def cli_sweep(cli: Path, path: Path, values, out: Path, threads) -> float:
     sweep = path.parent / "sweep.yaml"
     listed = ", ".join(repr(float(v)) for v in values)
@@ -95,9 +104,10 @@ def main():
         tmp = Path(tmp)
         path = tmp / "optical.yaml"
         path.write_text(experiment_text(a.resolution, a.spp))
-        py, cli = [], []
+        py, pysweep, cli = [], [], []
         for k in range(a.repeats):
             py.append(python_loop(path, values, a.threads))
+            pysweep.append(python_sweep(path, values, a.threads))
             cli.append(cli_sweep(Path(a.cli), path, values, tmp / f"sweep-{k}", a.threads))
         tiny = tmp / "tiny.yaml"
         tiny.write_text(experiment_text(1.0, 1))
@@ -107,9 +117,14 @@ def main():
           f"{a.points} points, {px} px, {a.spp} spp, CPU backend")
     print(f"python loop: best {min(py):.3f} s ({min(py) / a.points * 1e3:.2f} ms/point), "
           f"all {', '.join(f'{s:.3f}' for s in py)}")
+    print(f"sylva.sweep: best {min(pysweep):.3f} s "
+          f"({min(pysweep) / a.points * 1e3:.2f} ms/point), "
+          f"all {', '.join(f'{s:.3f}' for s in pysweep)}")
     print(f"sylva sweep: best {min(cli):.3f} s ({min(cli) / a.points * 1e3:.2f} ms/point), "
           f"all {', '.join(f'{s:.3f}' for s in cli)}")
-    print(f"python / cli: {min(py) / min(cli):.3f}")
+    print(f"python loop / cli: {min(py) / min(cli):.3f}; "
+          f"sylva.sweep / cli: {min(pysweep) / min(cli):.3f}; load average "
+          f"{os.getloadavg()[0]:.1f}")
     print(f"tiny render (16 px, 1 spp), medians of 500 calls: edit (set + validate) "
           f"{edit_ms:.3f} ms, render stage {render_ms:.3f} ms, run() less render "
           f"{over_ms:.3f} ms")

@@ -266,6 +266,65 @@ impl Engine {
         progress: &dyn Progress,
     ) -> Result<Outcome, Error> {
         let started = Instant::now();
+        let (render, built, mut timings) = self.render(exp, spp, progress, true)?;
+        let scene = self.scenes.current().expect("rendered above");
+        let t = Instant::now();
+        let summary = summary_rows_cached(exp, &render, &mut self.planck);
+        let frame = SceneFrame::of(scene);
+        let images = images(exp, &render, &frame, &mut self.planck);
+        timings.push(seconds_since(t, "outputs"));
+        let t = Instant::now();
+        let scene_hash = scene.content_hash();
+        timings.push(seconds_since(t, "scene_hash"));
+        let origin = scene.origin;
+        let mut info = RunInfo {
+            timings: self.setup.clone(),
+            notes: self.notes.clone(),
+            spp_override: spp,
+            backend_requested: Some(self.options.backend.name().to_string()),
+            origin: Some(origin),
+            ..RunInfo::default()
+        };
+        info.timings.extend(timings);
+        let metadata = self.metadata(exp, &render, &scene_hash, &info, built, started);
+        Ok(Outcome {
+            summary,
+            images,
+            metadata,
+            crs: exp.crs.as_ref().map(|c| c.to_string()),
+            origin,
+            exp: exp.clone(),
+            render,
+            scene_hash,
+            frame,
+            info,
+        })
+    }
+
+    /// The summary rows of `exp` only, as `sylva sweep` computes a point's: no images, no
+    /// metadata, and no scene check before the render (the renderer checks the spec).
+    ///
+    /// # Errors
+    /// As [`Engine::run`].
+    pub fn run_summary(
+        &mut self,
+        exp: &Experiment,
+        spp: Option<u32>,
+        progress: &dyn Progress,
+    ) -> Result<Vec<SummaryRow>, Error> {
+        let (render, _, _) = self.render(exp, spp, progress, false)?;
+        Ok(summary_rows_cached(exp, &render, &mut self.planck))
+    }
+
+    /// Builds or reuses the scene of `exp` and renders it (after [`Experiment::check_render`]
+    /// with `check`); returns the render, whether the scene was built, and the stages timed.
+    fn render(
+        &mut self,
+        exp: &Experiment,
+        spp: Option<u32>,
+        progress: &dyn Progress,
+        check: bool,
+    ) -> Result<(Render, bool, Vec<Timing>), Error> {
         exp.check_spp_override(spp)?;
         let mut timings = Vec::new();
         self.renderer(exp.bands.len())?;
@@ -277,7 +336,9 @@ impl Engine {
             if built { "generate" } else { "reuse_scene" },
         ));
         let t = Instant::now();
-        exp.check_render(scene, spp)?;
+        if check {
+            exp.check_render(scene, spp)?;
+        }
         let spec = exp.render_spec(spp);
         timings.push(seconds_since(t, "check_render"));
         let t = Instant::now();
@@ -296,37 +357,7 @@ impl Engine {
             .iter()
             .any(|t| ACCEL_STAGES.contains(&t.stage.as_str()) && t.seconds > 0.0);
         self.accel_builds += usize::from(accel_built);
-
-        let t = Instant::now();
-        let summary = summary_rows_cached(exp, &render, &mut self.planck);
-        let frame = SceneFrame::of(scene);
-        let images = images(exp, &render, &frame, &mut self.planck);
-        timings.push(seconds_since(t, "outputs"));
-        let scene_hash = scene.content_hash();
-        let origin = scene.origin;
-
-        let mut info = RunInfo {
-            timings: self.setup.clone(),
-            notes: self.notes.clone(),
-            spp_override: spp,
-            backend_requested: Some(self.options.backend.name().to_string()),
-            origin: Some(origin),
-            ..RunInfo::default()
-        };
-        info.timings.extend(timings.iter().cloned());
-        let metadata = self.metadata(exp, &render, &scene_hash, &info, built, started);
-        Ok(Outcome {
-            summary,
-            images,
-            metadata,
-            crs: exp.crs.as_ref().map(|c| c.to_string()),
-            origin,
-            exp: exp.clone(),
-            render,
-            scene_hash,
-            frame,
-            info,
-        })
+        Ok((render, built, timings))
     }
 
     /// The `run.json` fields known in memory, and `cache`: what this engine reused.

@@ -249,9 +249,8 @@ impl PySession {
                     let edits: Vec<(String, serde_yaml_ng::Value)> =
                         keys.iter().cloned().zip(values).collect();
                     doc.set(&edits)?;
-                    let o = engine.run(&doc.exp, spp, cancel)?;
-                    let row_keys: Vec<_> = o
-                        .summary
+                    let summary = engine.run_summary(&doc.exp, spp, cancel)?;
+                    let row_keys: Vec<_> = summary
                         .iter()
                         .map(|r| {
                             (
@@ -283,8 +282,8 @@ impl PySession {
                         }
                     }
                     out.push((
-                        o.summary.iter().map(|r| r.value).collect(),
-                        o.summary.iter().map(|r| r.stderr).collect(),
+                        summary.iter().map(|r| r.value).collect(),
+                        summary.iter().map(|r| r.stderr).collect(),
                     ));
                 }
                 Ok((keys_of_rows.unwrap_or_default(), out))

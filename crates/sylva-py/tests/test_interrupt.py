@@ -8,6 +8,8 @@ import sys
 import threading
 import time
 
+import pytest
+
 import sylva
 
 LONG_RUN = r"""
@@ -15,7 +17,7 @@ import sys, sylva
 exp = sylva.Experiment.from_yaml(sys.argv[1])
 print("rendering", flush=True)
 try:
-    exp.run(backend="cpu", spp=1_000_000)
+    exp.run(backend=sys.argv[2], spp=1_000_000)
 except KeyboardInterrupt:
     print("interrupted", flush=True)
     raise
@@ -23,12 +25,20 @@ print("finished", flush=True)
 """
 
 
-def test_sigint_stops_a_long_render_with_keyboard_interrupt(optical):
-    p = subprocess.Popen([sys.executable, "-c", LONG_RUN, str(optical)],
+@pytest.mark.parametrize("backend", ["cpu", "vulkan"])
+def test_sigint_stops_a_long_render_with_keyboard_interrupt(optical, backend):
+    if backend == "vulkan":
+        try:
+            sylva.Experiment.from_yaml(optical).run(backend="vulkan")
+        except sylva.SylvaError as e:
+            if os.environ.get("SYLVA_REQUIRE_VULKAN") == "1":
+                raise
+            pytest.skip(f"no Vulkan ray-tracing device: {e}")
+    p = subprocess.Popen([sys.executable, "-c", LONG_RUN, str(optical), backend],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         assert p.stdout.readline().strip() == "rendering"
-        time.sleep(1.0)  # well into the render (1M spp takes minutes)
+        time.sleep(2.0)  # well into the render (1M spp takes minutes)
         assert p.poll() is None, p.stderr.read()
         sent = time.monotonic()
         p.send_signal(signal.SIGINT)

@@ -668,6 +668,11 @@ impl SceneCache {
         ))
     }
 
+    /// The cached scene, if any.
+    pub fn current(&self) -> Option<&Scene> {
+        self.scene.as_ref().map(|(_, s)| s)
+    }
+
     /// Forgets the cached scene (after a failed render, whose state is not trusted).
     pub fn clear(&mut self) {
         self.scene = None;
