@@ -43,6 +43,16 @@ pub fn remove_stale_temporaries(dir: &Path) -> Result<usize> {
     })
 }
 
+/// Checks output folder `dir` and locks it for one run ([`RunFolder::lock`]): call it before
+/// the scene is built, so that a path that cannot hold the run, or a folder another run is
+/// writing, is refused before any work.
+///
+/// # Errors
+/// [`Error::Folder`] saying what is wrong.
+pub fn lock_output(dir: &Path) -> Result<RunFolder> {
+    Ok(RunFolder::lock(dir)?)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -60,14 +70,4 @@ mod tests {
         });
         assert!(matches!(r, Err(Error::Io { path, .. }) if path == dir.path().join("a")));
     }
-}
-
-/// Checks output folder `dir` and locks it for one run ([`RunFolder::lock`]): call it before
-/// the scene is built, so that a path that cannot hold the run, or a folder another run is
-/// writing, is refused before any work.
-///
-/// # Errors
-/// [`Error::Folder`] saying what is wrong.
-pub fn lock_output(dir: &Path) -> Result<RunFolder> {
-    Ok(RunFolder::lock(dir)?)
 }

@@ -37,7 +37,7 @@ mod sensors;
 mod validate;
 
 pub use load::{from_str, load};
-pub use reuse::GeometryKey;
+pub use reuse::{GeometryKey, SceneCache};
 pub(crate) use validate::Validator;
 mod world;
 

@@ -36,7 +36,7 @@ pub use atomic::write_atomic;
 pub use error::{Diagnostic, Diagnostics, Error, Result};
 pub use experiment::{
     from_str, load, Experiment, Geometry, ModelFormat, ModelGeometry, Object, ObjectReport,
-    Placement, SceneReport, TreeList, Variants,
+    Placement, SceneCache, SceneReport, TreeList, Variants,
 };
 pub use limits::{Limits, LimitsDef};
 pub use metadata::{RunInfo, RunMetadata};

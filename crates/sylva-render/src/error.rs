@@ -28,6 +28,9 @@ pub enum Error {
         /// What happened.
         message: String,
     },
+    /// The caller cancelled the render ([`crate::Progress::cancelled`]).
+    #[error("the render was cancelled")]
+    Cancelled,
 }
 
 /// The part of a sensor that an [`Error::Sensor`] is about.

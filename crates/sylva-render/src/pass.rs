@@ -578,6 +578,7 @@ mod tests {
             min_depth: 3,
             max_depth: 10,
             seed: 1,
+            surround: crate::Surround::NoData,
         }
     }
 

@@ -10,11 +10,9 @@ use serde::{Deserialize, Serialize};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use sylva_exp::experiment::GeometryKey;
 use sylva_exp::summary::band_tables;
 use sylva_exp::{write_atomic, RunInfo, RunResult, SummaryRow};
 use sylva_render::{NoProgress, Progress, Renderer, Timing};
-use sylva_scene::Scene;
 
 /// Timing stages by which a renderer reports building an acceleration structure. A render
 /// counts as an acceleration build when it reports a non-zero time for any of them; renderers
@@ -509,7 +507,7 @@ impl PointFailure {
 /// next point of the same geometry.
 #[derive(Default)]
 pub(crate) struct PointRunner {
-    scene: Option<(GeometryKey, Scene)>,
+    scenes: sylva_exp::SceneCache,
     pub stats: RunStats,
 }
 
@@ -525,25 +523,13 @@ impl PointRunner {
         render_progress: &dyn Progress,
     ) -> std::result::Result<Vec<Row>, PointFailure> {
         let exp = sweep.experiment(k).map_err(PointFailure::Point)?;
-        let key = exp.geometry_key();
         let t = Instant::now();
-        match self.scene.as_mut() {
-            Some((old, s)) if *old == key => {
-                exp.set_materials(s)
-                    .map_err(|e| PointFailure::Point(sweep.point_error(k, e)))?;
-            }
-            _ => {
-                // Free the old scene before building the new one.
-                drop(self.scene.take());
-                let s = exp
-                    .build_scene()
-                    .map_err(|e| PointFailure::Point(sweep.point_error(k, e)))?;
-                self.stats.scene_builds += 1;
-                self.scene = Some((key, s));
-            }
-        }
+        let (s, built) = self
+            .scenes
+            .scene(&exp)
+            .map_err(|e| PointFailure::Point(sweep.point_error(k, e)))?;
+        self.stats.scene_builds += usize::from(built);
         self.stats.t_generate += t.elapsed().as_secs_f64();
-        let s = &self.scene.as_ref().expect("built or reused above").1;
 
         // The --spp override is budgeted per point, as `sylva run` does (limits.max_samples);
         // the spec is resolved once, as `sylva run` does, and that pass is rendered.
@@ -556,7 +542,7 @@ impl PointRunner {
             Err(e) => {
                 let device = matches!(e, sylva_render::Error::Backend { .. });
                 // Nothing of a failed render's device state is trusted: rebuild the scene too.
-                self.scene = None;
+                self.scenes.clear();
                 let err = sweep.point_error(k, sylva_exp::Error::Render(e));
                 return Err(if device {
                     PointFailure::Device(err)

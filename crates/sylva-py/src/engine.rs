@@ -1,0 +1,362 @@
+//! The one place the Python package meets Sylva's run pipeline: a validated experiment in,
+//! in-memory images, summary rows and run metadata out, on a renderer and a scene cache kept
+//! across runs ([`Engine`]).
+//!
+//! Everything goes through the workspace's run API: the backend is chosen by
+//! [`sylva_backend::choose`] as `sylva run` chooses it, scenes are reused through
+//! [`sylva_exp::SceneCache`] as `sylva sweep` reuses them, and a run is
+//! [`sylva_exp::execute`], whose [`RunResult`] holds the EXR's channels, the summary rows and
+//! the content of `run.json`; [`Outcome::write`] writes exactly `sylva run`'s files from it.
+
+use serde_json::{json, Value};
+use std::path::Path;
+use std::time::Instant;
+use sylva_exp::georef::{CameraPose, MapGrid};
+use sylva_exp::summary::{band_tables, summary_rows};
+use sylva_exp::{
+    execute, ExecuteOptions, Experiment, Quantity, RunInfo, RunResult, SceneCache, SensorTable,
+    SummaryRow,
+};
+use sylva_render::{Progress, Renderer, SensorKind, Timing, View};
+use sylva_sweep::ACCEL_STAGES;
+
+/// The columns of `summary.csv`, in order (the Python `Result.summary` DataFrame's).
+pub use sylva_exp::SUMMARY_COLUMNS;
+
+/// Which renderer an [`Engine`] uses: `sylva run --backend`'s choice.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Backend(pub sylva_backend::Backend);
+
+impl Backend {
+    /// `auto`, `vulkan` or `cpu`.
+    pub fn parse(s: &str) -> Option<Backend> {
+        s.parse().ok().map(Backend)
+    }
+
+    /// The name `run.json` gives it.
+    pub fn name(self) -> &'static str {
+        self.0.name()
+    }
+}
+
+/// How an [`Engine`] renders.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct EngineOptions {
+    /// The backend asked for.
+    pub backend: Backend,
+    /// The Vulkan device (name, index or `auto`), if any.
+    pub device: Option<String>,
+    /// CPU render threads; `None` means one per core.
+    pub threads: Option<usize>,
+}
+
+/// An error of a run: the experiment's (diagnostics with their lines) or the renderer's.
+pub type Error = sylva_exp::Error;
+
+/// A renderer and the scene cache, kept across runs: a loop of runs whose experiments change
+/// no geometry builds the scene once, and the renderer keeps its acceleration structures.
+pub struct Engine {
+    options: EngineOptions,
+    renderer: Option<Box<dyn Renderer + Send>>,
+    /// Notes on how the renderer was chosen (e.g. why `auto` fell back to the CPU).
+    notes: Vec<String>,
+    setup: Vec<Timing>,
+    scenes: SceneCache,
+    renders: usize,
+    accel_builds: usize,
+}
+
+/// One sensor's images: `value` and `stderr` per view, band, row and column (row 0 north for
+/// orthographic views), the EXR's first two channels of each band.
+pub struct SensorImages {
+    /// Sensor name.
+    pub name: String,
+    /// `orthographic`, `perspective`, `fisheye` or `brf`.
+    pub kind: &'static str,
+    /// Columns.
+    pub width: u32,
+    /// Rows.
+    pub height: u32,
+    /// The views, in order.
+    pub views: Vec<View>,
+    /// Band names.
+    pub bands: Vec<String>,
+    /// Per band: `brf` (reflective) or `bt` (thermal).
+    pub quantities: Vec<&'static str>,
+    /// Per band: the unit of `value` (`1` or `K`).
+    pub units: Vec<&'static str>,
+    /// Per band: its wavelength range (µm), if known.
+    pub ranges_um: Vec<Option<[f64; 2]>>,
+    /// Values, view-major then band, row, column.
+    pub value: Vec<f32>,
+    /// Standard errors, laid out as `value`.
+    pub stderr: Vec<f32>,
+    /// Orthographic sensors: the map (world coordinates).
+    pub map: Option<MapGrid>,
+    /// Cameras: the pose (world coordinates).
+    pub pose: Option<CameraPose>,
+}
+
+/// What a run gives, in memory.
+pub struct Outcome {
+    /// The rows of `summary.csv`.
+    pub summary: Vec<SummaryRow>,
+    /// Per sensor, its images.
+    pub images: Vec<SensorImages>,
+    /// The run's metadata: the content of `run.json` (its `write_outputs` stage only once
+    /// written) and `cache`, what the session reused.
+    pub metadata: Value,
+    /// The experiment's CRS (`EPSG:N` or WKT), if any.
+    pub crs: Option<String>,
+    /// World coordinates of the scene's local origin.
+    pub origin: [f64; 3],
+    result: RunResult,
+}
+
+impl Outcome {
+    /// Writes the files `sylva run` writes (EXR, GeoTIFF, PNG, `summary.csv`, `run.json`)
+    /// as the run in folder `dir`; returns them in writing order.
+    ///
+    /// # Errors
+    /// As [`sylva_exp::write_outputs`].
+    pub fn write(&self, dir: &Path) -> Result<Vec<std::path::PathBuf>, Error> {
+        Ok(self.result.write(dir)?.files)
+    }
+}
+
+fn seconds_since(t: Instant, stage: &str) -> Timing {
+    Timing {
+        stage: stage.into(),
+        seconds: t.elapsed().as_secs_f64(),
+    }
+}
+
+fn kind_name(kind: &SensorKind) -> &'static str {
+    match kind {
+        SensorKind::Orthographic { .. } => "orthographic",
+        SensorKind::Perspective { .. } => "perspective",
+        SensorKind::Fisheye { .. } => "fisheye",
+        SensorKind::Brf { .. } => "brf",
+    }
+}
+
+impl Engine {
+    /// An engine with no renderer yet (it is made on the first run, on the calling thread).
+    pub fn new(options: EngineOptions) -> Engine {
+        Engine {
+            options,
+            renderer: None,
+            notes: Vec::new(),
+            setup: Vec::new(),
+            scenes: SceneCache::default(),
+            renders: 0,
+            accel_builds: 0,
+        }
+    }
+
+    /// Its options.
+    pub fn options(&self) -> &EngineOptions {
+        &self.options
+    }
+
+    /// Scenes built, renders done and renders that built an acceleration structure, so far.
+    pub fn counts(&self) -> (usize, usize, usize) {
+        (self.scenes.builds(), self.renders, self.accel_builds)
+    }
+
+    /// The renderer, made on first use for `bands` bands, as `sylva run` makes it.
+    fn renderer(&mut self, bands: usize) -> Result<(), Error> {
+        if self.renderer.is_none() {
+            let chosen = sylva_backend::choose(
+                self.options.backend.0,
+                self.options.device.as_deref(),
+                self.options.threads,
+                bands,
+            )
+            .map_err(|e| {
+                Error::Render(sylva_render::Error::Backend {
+                    backend: "vulkan",
+                    message: e.to_string(),
+                })
+            })?;
+            self.notes = chosen.notes;
+            self.setup = chosen.timings;
+            self.renderer = Some(chosen.renderer);
+        }
+        Ok(())
+    }
+
+    /// Counts a render and whether it built an acceleration structure.
+    fn count_render<'a>(&mut self, timings: impl Iterator<Item = (&'a str, f64)>) {
+        self.renders += 1;
+        let mut built = false;
+        for (stage, seconds) in timings {
+            built |= ACCEL_STAGES.contains(&stage) && seconds > 0.0;
+        }
+        self.accel_builds += usize::from(built);
+    }
+
+    /// Runs `exp` (every sensor's `spp`, or `spp` for all): builds or reuses its scene and
+    /// renders it through [`sylva_exp::execute`], all in memory. `progress` may cancel.
+    ///
+    /// # Errors
+    /// The experiment's errors (`--spp` budget, a camera below the ground, a generator's
+    /// failure), with their lines; [`sylva_render::Error::Cancelled`] when cancelled; other
+    /// render errors.
+    pub fn run(
+        &mut self,
+        exp: &Experiment,
+        spp: Option<u32>,
+        progress: &dyn Progress,
+    ) -> Result<Outcome, Error> {
+        exp.check_spp_override(spp)?;
+        self.renderer(exp.bands.len())?;
+        let t = Instant::now();
+        let (scene, built) = self.scenes.scene(exp)?;
+        let mut info = RunInfo {
+            timings: self.setup.clone(),
+            notes: self.notes.clone(),
+            backend_requested: Some(self.options.backend.name().to_string()),
+            ..RunInfo::default()
+        };
+        info.timings.push(seconds_since(
+            t,
+            if built { "generate" } else { "reuse_scene" },
+        ));
+        let opts = ExecuteOptions {
+            spp,
+            progress,
+            info,
+        };
+        let renderer = self.renderer.as_mut().expect("made above");
+        let result = match execute(exp, scene, renderer.as_mut(), &opts) {
+            Ok(r) => r,
+            Err(e) => {
+                if matches!(e, Error::Render(_)) {
+                    // Nothing of a failed render's state is trusted: rebuild the scene next time.
+                    self.scenes.clear();
+                }
+                return Err(e);
+            }
+        };
+        self.count_render(
+            result
+                .metadata
+                .timings
+                .iter()
+                .map(|t| (t.stage.as_str(), t.seconds)),
+        );
+        let mut metadata =
+            serde_json::to_value(&result.metadata).map_err(|e| sylva_exp::Error::Output {
+                path: exp.file.clone(),
+                message: e.to_string(),
+            })?;
+        metadata["cache"] = json!({
+            "scene_built": built,
+            "scene_builds": self.scenes.builds(),
+            "renders": self.renders,
+            "accel_builds": self.accel_builds,
+        });
+        Ok(Outcome {
+            summary: result.summary.clone(),
+            images: images(&result),
+            metadata,
+            crs: result.crs.as_ref().map(|c| c.to_string()),
+            origin: result.origin,
+            result,
+        })
+    }
+
+    /// The summary rows of `exp` only, as `sylva sweep` computes a point's: no images and
+    /// no metadata.
+    ///
+    /// # Errors
+    /// As [`Engine::run`].
+    pub fn run_summary(
+        &mut self,
+        exp: &Experiment,
+        spp: Option<u32>,
+        progress: &dyn Progress,
+    ) -> Result<Vec<SummaryRow>, Error> {
+        exp.check_spp_override(spp)?;
+        self.renderer(exp.bands.len())?;
+        let (scene, _) = self.scenes.scene(exp)?;
+        let passes = exp.check_render(scene, spp)?;
+        let renderer = self.renderer.as_mut().expect("made above");
+        let render = match sylva_render::render_bands(renderer.as_mut(), scene, &passes, progress) {
+            Ok(r) => r,
+            Err(e) => {
+                self.scenes.clear();
+                return Err(Error::Render(e));
+            }
+        };
+        self.count_render(render.timings.iter().map(|t| (t.stage.as_str(), t.seconds)));
+        summary_rows(exp, &render, &band_tables(&exp.bands))
+    }
+}
+
+/// Every sensor's images from a run's result: per view and band, the EXR's value and
+/// standard-error channels; a `brf` sensor's directions as 1 × 1 images of its table.
+fn images(result: &RunResult) -> Vec<SensorImages> {
+    let quantity = |q: Quantity| match q {
+        Quantity::Bt | Quantity::BtBandCentre | Quantity::Da => "bt",
+        Quantity::Brf => "brf",
+    };
+    let unit = |q: &str| if q == "bt" { "K" } else { "1" };
+    result
+        .sensors
+        .iter()
+        .map(|s| {
+            let first = s.views.first();
+            let (width, height) = first.map_or((0, 0), |v| (v.width, v.height));
+            let mut value = Vec::new();
+            let mut stderr = Vec::new();
+            let (bands, quantities, ranges_um): (Vec<String>, Vec<&'static str>, Vec<_>) =
+                match &s.table {
+                    Some(SensorTable::Brf(rows)) => {
+                        // One row per direction and band, in that order.
+                        let n = rows.len() / s.views.len().max(1);
+                        for r in rows {
+                            value.push(r.value as f32);
+                            stderr.push(r.stderr as f32);
+                        }
+                        let r = &rows[..n.min(rows.len())];
+                        (
+                            r.iter().map(|r| r.band.clone()).collect(),
+                            r.iter().map(|r| quantity(r.quantity)).collect(),
+                            vec![None; r.len()],
+                        )
+                    }
+                    _ => {
+                        for v in &s.views {
+                            for b in &v.bands {
+                                value.extend_from_slice(b.value());
+                                stderr.extend_from_slice(b.stderr());
+                            }
+                        }
+                        let b = first.map_or(&[][..], |v| &v.bands[..]);
+                        (
+                            b.iter().map(|b| b.band.clone()).collect(),
+                            b.iter().map(|b| quantity(b.quantity)).collect(),
+                            b.iter().map(|b| b.wavelength_um).collect(),
+                        )
+                    }
+                };
+            SensorImages {
+                name: s.name.clone(),
+                kind: kind_name(&s.kind),
+                width,
+                height,
+                views: s.views.iter().map(|v| v.view.clone()).collect(),
+                units: quantities.iter().map(|q| unit(q)).collect(),
+                bands,
+                quantities,
+                ranges_um,
+                value,
+                stderr,
+                map: first.and_then(|v| v.map),
+                pose: s.pose.clone(),
+            }
+        })
+        .collect()
+}
