@@ -15,16 +15,16 @@ use sylva_exp::Diagnostic;
 pub const MAX_POINTS: usize = 1_000_000;
 
 /// Column names of the sweep table that a parameter may not take.
-pub const RESERVED_COLUMNS: [&str; 8] = [
-    "point",
-    "sensor",
-    "view_zenith",
-    "view_azimuth",
-    "band",
-    "quantity",
-    "value",
-    "stderr",
-];
+pub const RESERVED_COLUMNS: [&str; 8] = {
+    // `point`, then summary.csv's columns ([`sylva_exp::SUMMARY_COLUMNS`], the one list).
+    let mut out = ["point"; 8];
+    let mut i = 0;
+    while i < sylva_exp::SUMMARY_COLUMNS.len() {
+        out[i + 1] = sylva_exp::SUMMARY_COLUMNS[i];
+        i += 1;
+    }
+    out
+};
 
 /// How the parameters' values combine into points.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
