@@ -97,20 +97,15 @@ pub struct SensorImages {
     pub pose: Option<CameraPose>,
 }
 
-/// What a run gives, in memory.
+/// What a run gives, in memory: the run's result, and what Python reads of it.
 pub struct Outcome {
-    /// The rows of `summary.csv`.
-    pub summary: Vec<SummaryRow>,
-    /// Per sensor, its images.
+    /// The result: summary rows, every channel, CRS, origin and run.json's content.
+    pub result: RunResult,
+    /// Per sensor, its images (value and standard error, laid out for xarray).
     pub images: Vec<SensorImages>,
     /// The run's metadata: the content of `run.json` (its `write_outputs` stage only once
     /// written) and `cache`, what the session reused.
     pub metadata: Value,
-    /// The experiment's CRS (`EPSG:N` or WKT), if any.
-    pub crs: Option<String>,
-    /// World coordinates of the scene's local origin.
-    pub origin: [f64; 3],
-    result: RunResult,
 }
 
 impl Outcome {
@@ -258,11 +253,8 @@ impl Engine {
             "accel_builds": self.accel_builds,
         });
         Ok(Outcome {
-            summary: result.summary.clone(),
             images: images(&result),
             metadata,
-            crs: result.crs.as_ref().map(|c| c.to_string()),
-            origin: result.origin,
             result,
         })
     }

@@ -320,7 +320,7 @@ impl PyRunOutput {
     /// The summary rows as columns: `{column: list}` in `summary.csv`'s column order.
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         guarded(|| {
-            let rows = &self.outcome.summary;
+            let rows = &self.outcome.result.summary;
             let d = PyDict::new(py);
             for c in SUMMARY_COLUMNS {
                 let col = match c {
@@ -376,8 +376,11 @@ impl PyRunOutput {
                         serde_json::to_string(p).map_err(|e| SylvaError::new_err(e.to_string()))?;
                     d.set_item("pose", text)?;
                 }
-                d.set_item("crs", &self.outcome.crs)?;
-                d.set_item("origin", self.outcome.origin)?;
+                d.set_item(
+                    "crs",
+                    self.outcome.result.crs.as_ref().map(|c| c.to_string()),
+                )?;
+                d.set_item("origin", self.outcome.result.origin)?;
                 list.append(d)?;
             }
             Ok(list)
