@@ -607,6 +607,16 @@ mod tests {
         done: std::sync::atomic::AtomicU64,
     }
 
+    impl CancelAfter {
+        fn new(after: u64) -> CancelAfter {
+            CancelAfter {
+                after,
+                total: 0.into(),
+                done: 0.into(),
+            }
+        }
+    }
+
     impl Progress for CancelAfter {
         fn start(&self, _: &str, total: u64) {
             self.total
@@ -634,11 +644,7 @@ mod tests {
         };
         let scene = small_scene(0.2, 1.0);
         let mut r = CpuRenderer::new(Some(2));
-        let progress = CancelAfter {
-            after: 1,
-            total: 0.into(),
-            done: 0.into(),
-        };
+        let progress = CancelAfter::new(1);
         let e = r
             .resolve_and_render(&scene, &spec, &progress)
             .expect_err("cancelled");
@@ -651,11 +657,7 @@ mod tests {
         // At most one tile per thread was under way when the flag went up.
         assert!(done <= 2 * 64 * 4, "{done} of {total} samples done");
         // Stopped before any sample: nothing rendered at all.
-        let never = CancelAfter {
-            after: 0,
-            total: 0.into(),
-            done: 0.into(),
-        };
+        let never = CancelAfter::new(0);
         let e = r
             .resolve_and_render(&scene, &spec, &never)
             .expect_err("cancelled");
@@ -664,11 +666,7 @@ mod tests {
         // One tile at many samples per pixel stops between blocks of samples.
         let mut one_tile = small_spec();
         one_tile.sensors[0].spp = 1_000_000;
-        let progress = CancelAfter {
-            after: 1,
-            total: 0.into(),
-            done: 0.into(),
-        };
+        let progress = CancelAfter::new(1);
         let e = r
             .resolve_and_render(&scene, &one_tile, &progress)
             .expect_err("cancelled");
