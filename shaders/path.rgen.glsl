@@ -1,9 +1,10 @@
 #version 460
 // The ray-generation shader: one invocation per pixel of the launch's rows (per start cell of
-// a directional-BRF sensor), looping over the launch's samples and, per sample, over path
-// vertices without recursion, exactly as docs/PHYSICS_CHOICES.md ("One sample", "Tracing inside
-// the periodic prism") and ISSUE 9's sample semantics (cameras, directional BRF). Every physical
-// quantity comes from include/optics.glsl; this file only traces and keeps the books.
+// a directional-BRF sensor), tracing the launch's samples as one loop over path segments
+// without recursion (a finished path starts the next sample at once), exactly as
+// docs/PHYSICS_CHOICES.md ("One sample", "Tracing inside the periodic prism") and ISSUE 9's
+// sample semantics (cameras, directional BRF). Every physical quantity comes from
+// include/optics.glsl; this file only traces and keeps the books.
 #extension GL_EXT_ray_tracing : require
 #extension GL_EXT_scalar_block_layout : require
 #extension GL_GOOGLE_include_directive : require
@@ -121,6 +122,43 @@ bool occluded(vec3 o, vec3 d, Prism prism, bool periodic) {
     return d.z < 0.0;
 }
 
+// The work at path vertex x (material mi, facing normal n_f) of depth `depth`, as one iteration
+// of PHYSICS_CHOICES.md "One sample": the sun through a shadow ray and the emission into L, then
+// the step to the next segment. False when the path ends here; else (o, d) is the continuation
+// ray.
+bool vertex_step(vec3 x, vec3 n_f, uint mi, uint depth, inout Rng rng, Prism prism,
+                 bool periodic, inout float beta[MAX_BANDS], inout float L[MAX_BANDS],
+                 out vec3 o, out vec3 d) {
+    uint n = N_BANDS;
+    vec3 to_sun = g_pass.to_sun;
+    float c = dot(n_f, to_sun);
+    float rho[MAX_BANDS] = materials[mi].reflectance;
+    float tau[MAX_BANDS] = materials[mi].transmittance;
+    bool thin = materials[mi].thin != 0u;
+    bool sunlit = false;
+    if (c > 0.0 || thin) {
+        vec3 s_org = offset_origin(x, c > 0.0 ? n_f : -n_f);
+        sunlit = !occluded(s_org, to_sun, prism, periodic);
+        if (sunlit) {
+            float f[MAX_BANDS];
+            float ac = sun_bsdf(rho, tau, n, c, f);
+            for (uint b = 0u; b < MAX_BANDS; ++b) {
+                if (b >= n) break;
+                L[b] += beta[b] * f[b] * ac * g_pass.sun_irradiance[b];
+            }
+        }
+    }
+    for (uint b = 0u; b < MAX_BANDS; ++b) {
+        if (b >= n) break;
+        L[b] += beta[b] * (sunlit ? materials[mi].emission_sunlit[b]
+                                  : materials[mi].emission_shaded[b]);
+    }
+    o = x;
+    d = n_f;
+    return next_segment(rho, tau, n, x, n_f, depth, g_pass.min_depth, g_pass.max_depth, rng,
+                        beta, o, d);
+}
+
 // The radiance leaving the depth-0 vertex x (material mi) on the side of facing normal n_f:
 // the path loop of PHYSICS_CHOICES.md "One sample" from its first vertex on, drawing from `rng`
 // (mirrors radiance_from in crates/sylva-cpu/src/path.rs).
@@ -132,34 +170,10 @@ void radiance_from(vec3 x, vec3 n_f, uint mi, inout Rng rng, Prism prism, bool p
         beta[b] = 1.0;
         L[b] = 0.0;
     }
-    vec3 to_sun = g_pass.to_sun;
     for (uint depth = 0u; depth < g_pass.max_depth; ++depth) {
-        float c = dot(n_f, to_sun);
-        float rho[MAX_BANDS] = materials[mi].reflectance;
-        float tau[MAX_BANDS] = materials[mi].transmittance;
-        bool thin = materials[mi].thin != 0u;
-        bool sunlit = false;
-        if (c > 0.0 || thin) {
-            vec3 s_org = offset_origin(x, c > 0.0 ? n_f : -n_f);
-            sunlit = !occluded(s_org, to_sun, prism, periodic);
-            if (sunlit) {
-                float f[MAX_BANDS];
-                float ac = sun_bsdf(rho, tau, n, c, f);
-                for (uint b = 0u; b < MAX_BANDS; ++b) {
-                    if (b >= n) break;
-                    L[b] += beta[b] * f[b] * ac * g_pass.sun_irradiance[b];
-                }
-            }
-        }
-        for (uint b = 0u; b < MAX_BANDS; ++b) {
-            if (b >= n) break;
-            L[b] += beta[b] * (sunlit ? materials[mi].emission_sunlit[b]
-                                      : materials[mi].emission_shaded[b]);
-        }
         vec3 o;
         vec3 d;
-        if (!next_segment(rho, tau, n, x, n_f, depth, g_pass.min_depth, g_pass.max_depth, rng,
-                          beta, o, d)) {
+        if (!vertex_step(x, n_f, mi, depth, rng, prism, periodic, beta, L, o, d)) {
             break;
         }
         vec3 seg_origin;
@@ -179,77 +193,62 @@ void radiance_from(vec3 x, vec3 n_f, uint mi, inout Rng rng, Prism prism, bool p
     }
 }
 
-// The path loop of PHYSICS_CHOICES.md "One sample" from o along d, drawing from `rng`. Returns
-// TRACE_HIT when the depth-0 ray hit something (L then holds the sample's radiance); else the
-// depth-0 ray's status (TRACE_ESCAPED or TRACE_LOST), with L = 0.
-uint path_loop(vec3 o, vec3 d, inout Rng rng, Prism prism, bool periodic,
-               out float L[MAX_BANDS]) {
-    vec3 seg_origin;
-    uint status = trace_prism(o, d, prism, periodic, seg_origin);
-    if (status != TRACE_HIT) {
-        for (uint b = 0u; b < MAX_BANDS; ++b) {
-            L[b] = 0.0;
-        }
-        return status;
-    }
-    radiance_from(seg_origin + d * hit.t, facing_normal(hit.normal, d), hit.material, rng, prism,
-                  periodic, L);
-    return TRACE_HIT;
-}
+// camera_ray's answer when the sample has a primary ray to trace (else SAMPLE_NODATA or
+// SAMPLE_GAP: the ray never enters the prism).
+#define SAMPLE_RAY 3u
 
-// One sample of pixel (col, row) of view `view` (orthographic, pinhole or fisheye), random
-// stream `stream`.
-uint sample_pixel(GpuCamera cam, uint view, uint stream, uint col, uint row, uint pixel,
-                  uint sample_index, Prism prism, bool periodic, out float L[MAX_BANDS]) {
-    for (uint b = 0u; b < MAX_BANDS; ++b) {
-        L[b] = 0.0;
-    }
-    Rng rng = rng_new(g_pass.seed_key, stream, pixel, sample_index);
+// The primary ray of one sample of pixel (col, row) of view `view` (orthographic, pinhole or
+// fisheye), drawing the pixel jitter from `rng` (the sample's first two draws).
+uint camera_ray(GpuCamera cam, uint view, uint col, uint row, Prism prism, bool periodic,
+                inout Rng rng, out vec3 o, out vec3 d) {
     float ju = rng_next_f32(rng);
     float jv = rng_next_f32(rng);
-    vec3 o;
-    vec3 d;
+    o = cam.position;
+    d = vec3(0.0, 0.0, -1.0);
     if (cam.kind == CAMERA_FISHEYE) {
         Fisheye f = Fisheye(cam.position, cam.looking_up != 0u, cam.half_fov, launch.width);
         // A jittered point outside the circle takes the pixel centre's direction (no draw).
         if (!fisheye_ray_dir(f, col, row, ju, jv, d)) {
             fisheye_ray_dir(f, col, row, 0.5, 0.5, d);
         }
-        bool gap = !camera_start(cam.position, d, prism, periodic, o);
-        if (!gap) {
-            uint status = path_loop(o, d, rng, prism, periodic, L);
-            if (status == TRACE_LOST) {
-                return SAMPLE_OK; // L = 0: the ground's underside, not a gap
-            }
-            gap = status == TRACE_ESCAPED;
-        }
-        if (gap) {
-            for (uint b = 0u; b < MAX_BANDS; ++b) {
-                if (b >= N_BANDS) break;
-                L[b] = g_pass.sky_radiance[b];
-            }
-            return SAMPLE_GAP;
-        }
-        return SAMPLE_OK;
+        return camera_start(cam.position, d, prism, periodic, o) ? SAMPLE_RAY : SAMPLE_GAP;
     }
     if (cam.kind == CAMERA_PINHOLE) {
         Pinhole p = Pinhole(cam.position, cam.forward, cam.right, cam.up, cam.tan_half_x,
                             cam.tan_half_y, launch.width, launch.height);
         d = pinhole_ray_dir(p, col, row, ju, jv);
-        if (!camera_start(cam.position, d, prism, periodic, o)) {
-            return SAMPLE_NODATA;
-        }
-    } else {
-        OrthoGrid grid =
-            OrthoGrid(launch.grid_x, launch.grid_y, launch.width, launch.height, launch.z_ref);
-        vec3 p = cell_point(grid, col, row, ju, jv);
-        vec3 to_sensor = directions[view].xyz;
-        if (!ortho_start(p, to_sensor, prism, periodic, o)) {
-            return SAMPLE_NODATA;
-        }
-        d = -to_sensor;
+        return camera_start(cam.position, d, prism, periodic, o) ? SAMPLE_RAY : SAMPLE_NODATA;
     }
-    return path_loop(o, d, rng, prism, periodic, L) == TRACE_HIT ? SAMPLE_OK : SAMPLE_NODATA;
+    OrthoGrid grid =
+        OrthoGrid(launch.grid_x, launch.grid_y, launch.width, launch.height, launch.z_ref);
+    vec3 p = cell_point(grid, col, row, ju, jv);
+    vec3 to_sensor = directions[view].xyz;
+    d = -to_sensor;
+    return ortho_start(p, to_sensor, prism, periodic, o) ? SAMPLE_RAY : SAMPLE_NODATA;
+}
+
+// Adds one finished sample (its radiance L and what it gave, r) to the pixel's sums s1 (of L)
+// and s2 (of L²) and to its count of no-data or gap samples.
+void add_sample(uint r, inout float L[MAX_BANDS], inout float s1[MAX_BANDS],
+                inout float s2[MAX_BANDS], inout uint counted) {
+    if (r == SAMPLE_NODATA) {
+        if (g_pass.surround_black == 0u) {
+            counted += 1u;
+            return;
+        }
+        // A black surround: the primary ray met no surface and counts radiance 0.
+        for (uint b = 0u; b < MAX_BANDS; ++b) {
+            L[b] = 0.0;
+        }
+    }
+    if (r == SAMPLE_GAP) {
+        counted += 1u;
+    }
+    for (uint b = 0u; b < MAX_BANDS; ++b) {
+        if (b >= N_BANDS) break;
+        s1[b] += L[b];
+        s2[b] += L[b] * L[b];
+    }
 }
 
 // The launch's samples of cell (col, row) of a directional-BRF sensor (ISSUE 9 "Brf"; mirrors
@@ -362,33 +361,97 @@ void main() {
     }
     float s1[MAX_BANDS];
     float s2[MAX_BANDS];
+    float beta[MAX_BANDS];
+    float L[MAX_BANDS];
     for (uint b = 0u; b < MAX_BANDS; ++b) {
         s1[b] = 0.0;
         s2[b] = 0.0;
+        beta[b] = 1.0;
+        L[b] = 0.0;
     }
     uint counted = 0u;
-    for (uint k = 0u; k < launch.samples; ++k) {
-        float L[MAX_BANDS];
-        uint r = sample_pixel(cam, view, stream, col, row, pixel, launch.sample0 + k, prism,
-                              periodic, L);
-        if (r == SAMPLE_NODATA) {
-            if (g_pass.surround_black == 0u) {
-                counted += 1u;
-                continue;
+    // The launch's samples as one loop over path segments, one traced ray per iteration (after
+    // a vertex's shadow ray): a lane whose path ends begins its next sample at once, so a
+    // subgroup's lanes stay busy instead of waiting, sample by sample, for their longest path
+    // (path regeneration). Each sample draws from its own stream in the order of a sample
+    // traced alone and the samples are added in order, so the sums are those of one path loop
+    // per sample.
+    uint k = 0u;
+    bool at_vertex = false;
+    Rng rng = rng_new(g_pass.seed_key, stream, pixel, launch.sample0);
+    vec3 x = vec3(0.0);
+    vec3 n_f = vec3(0.0, 0.0, 1.0);
+    uint mi = 0u;
+    uint depth = 0u;
+    bool is_fisheye = cam.kind == CAMERA_FISHEYE;
+    while (true) {
+        vec3 o = vec3(0.0);
+        vec3 d = vec3(0.0, 0.0, -1.0);
+        bool ray = false;
+        bool primary = false;
+        if (at_vertex) {
+            ray = vertex_step(x, n_f, mi, depth, rng, prism, periodic, beta, L, o, d);
+            if (!ray) {
+                add_sample(SAMPLE_OK, L, s1, s2, counted);
+                at_vertex = false;
             }
-            // A black surround: the primary ray met no surface and counts radiance 0.
+        }
+        while (!ray && k < launch.samples) {
+            rng = rng_new(g_pass.seed_key, stream, pixel, launch.sample0 + k);
+            k += 1u;
+            uint r = camera_ray(cam, view, col, row, prism, periodic, rng, o, d);
+            if (r == SAMPLE_RAY) {
+                ray = true;
+                primary = true;
+            } else {
+                for (uint b = 0u; b < MAX_BANDS; ++b) {
+                    L[b] = r == SAMPLE_GAP && b < n ? g_pass.sky_radiance[b] : 0.0;
+                }
+                add_sample(r, L, s1, s2, counted);
+            }
+        }
+        if (!ray) {
+            break;
+        }
+        vec3 seg_origin;
+        uint status = trace_prism(o, d, prism, periodic, seg_origin);
+        if (status == TRACE_HIT) {
+            if (primary) {
+                depth = 0u;
+                for (uint b = 0u; b < MAX_BANDS; ++b) {
+                    beta[b] = 1.0;
+                    L[b] = 0.0;
+                }
+            } else {
+                depth += 1u;
+            }
+            mi = hit.material;
+            x = seg_origin + d * hit.t;
+            n_f = facing_normal(hit.normal, d);
+            at_vertex = depth < g_pass.max_depth;
+            if (!at_vertex) {
+                add_sample(SAMPLE_OK, L, s1, s2, counted);
+            }
+            continue;
+        }
+        // The ray met nothing: the sample ends here.
+        at_vertex = false;
+        uint r = SAMPLE_OK;
+        if (primary) {
+            // A fisheye's primary ray lost through the bottom sees the ground's underside
+            // (radiance 0, not a gap); one that escapes is a gap, with the sky's radiance.
+            bool gap = is_fisheye && status == TRACE_ESCAPED;
+            r = is_fisheye ? (gap ? SAMPLE_GAP : SAMPLE_OK) : SAMPLE_NODATA;
             for (uint b = 0u; b < MAX_BANDS; ++b) {
-                L[b] = 0.0;
+                L[b] = gap && b < n ? g_pass.sky_radiance[b] : 0.0;
+            }
+        } else if (status == TRACE_ESCAPED) {
+            for (uint b = 0u; b < MAX_BANDS; ++b) {
+                if (b >= n) break;
+                L[b] += beta[b] * g_pass.sky_radiance[b];
             }
         }
-        if (r == SAMPLE_GAP) {
-            counted += 1u;
-        }
-        for (uint b = 0u; b < MAX_BANDS; ++b) {
-            if (b >= n) break;
-            s1[b] += L[b];
-            s2[b] += L[b] * L[b];
-        }
+        add_sample(r, L, s1, s2, counted);
     }
     uint block = z * 2u * n * pixels;
     for (uint b = 0u; b < MAX_BANDS; ++b) {
