@@ -6,7 +6,7 @@
 mod util;
 
 use std::path::Path;
-use sylva_exp::{Experiment, RunInfo};
+use sylva_exp::{ExecuteOptions, Experiment};
 use sylva_render::Renderer;
 use sylva_render::{NoProgress, Render};
 use util::{renderers, Backend};
@@ -131,9 +131,7 @@ fn render_and_write(exp: &Experiment, dir: &Path) -> (Render, String, String) {
     let out = dir.join("out");
     let opts = sylva_exp::RunOptions {
         output: Some(out.clone()),
-        spp: None,
-        progress: &NoProgress,
-        info: RunInfo::default(),
+        execute: ExecuteOptions::new(&NoProgress),
     };
     sylva_exp::render_scene(exp, &scene, &mut cpu, &opts).unwrap();
     let render = cpu

@@ -16,26 +16,35 @@ use std::time::Instant;
 use sylva_render::{Progress, Renderer, Timing};
 use sylva_scene::{Scene, SceneStats};
 
-/// Options of [`execute`].
+/// Options of [`execute`] (and, in [`RunOptions`], of the runs that write files).
+#[derive(Clone)]
 pub struct ExecuteOptions<'a> {
     /// Samples per pixel for every sensor instead of each sensor's `spp`.
     pub spp: Option<u32>,
     /// Receives render progress.
     pub progress: &'a dyn Progress,
-    /// Timings, notes and options the caller adds to the metadata.
+    /// Timings, notes and options the caller adds to the metadata (`run.json`).
     pub info: RunInfo,
 }
 
-/// Options of [`render_scene`] and [`run`]: [`ExecuteOptions`] and the output folder.
+impl<'a> ExecuteOptions<'a> {
+    /// Each sensor's `spp`, progress to `progress`, nothing added to the metadata.
+    pub fn new(progress: &'a dyn Progress) -> ExecuteOptions<'a> {
+        ExecuteOptions {
+            spp: None,
+            progress,
+            info: RunInfo::default(),
+        }
+    }
+}
+
+/// Options of [`render_scene`] and [`run`]: the output folder and how to render.
+#[derive(Clone)]
 pub struct RunOptions<'a> {
     /// Output folder; `None` means the experiment's `output`.
     pub output: Option<PathBuf>,
-    /// Samples per pixel for every sensor instead of each sensor's `spp`.
-    pub spp: Option<u32>,
-    /// Receives render progress.
-    pub progress: &'a dyn Progress,
-    /// Timings, notes and options the caller adds to `run.json`.
-    pub info: RunInfo,
+    /// The render's options, as [`execute`] takes them.
+    pub execute: ExecuteOptions<'a>,
 }
 
 /// What a run did.
@@ -123,12 +132,7 @@ pub fn render_scene_into(
     opts: &RunOptions<'_>,
     folder: RunFolder,
 ) -> Result<RunReport> {
-    let exec = ExecuteOptions {
-        spp: opts.spp,
-        progress: opts.progress,
-        info: opts.info.clone(),
-    };
-    let result = execute(exp, scene, renderer, &exec)?;
+    let result = execute(exp, scene, renderer, &opts.execute)?;
     let outputs = write_outputs_to(&result, folder)?;
     Ok(RunReport {
         scene_stats: scene.stats(),
@@ -147,17 +151,11 @@ pub fn run(
     renderer: &mut dyn Renderer,
     opts: &RunOptions<'_>,
 ) -> Result<RunReport> {
-    exp.check_spp_override(opts.spp)?;
+    exp.check_spp_override(opts.execute.spp)?;
     let folder = lock_output(&output_dir(exp, opts))?;
     let t = Instant::now();
     let scene = exp.build_scene()?;
-    let mut info = opts.info.clone();
-    info.timings.push(seconds_since(t, "generate"));
-    let opts = RunOptions {
-        output: opts.output.clone(),
-        spp: opts.spp,
-        progress: opts.progress,
-        info,
-    };
+    let mut opts = opts.clone();
+    opts.execute.info.timings.push(seconds_since(t, "generate"));
     render_scene_into(exp, &scene, renderer, &opts, folder)
 }

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use sylva_exp::georef::MapGrid;
 use sylva_exp::geotiff::{encode_geotiff, GeoBand, CITATION_MAX_WKT};
-use sylva_exp::{Experiment, RunInfo, RunOptions};
+use sylva_exp::{ExecuteOptions, Experiment, RunOptions};
 use sylva_render::NoProgress;
 use sylva_scene::Crs;
 
@@ -178,9 +178,7 @@ fn experiment(dir: &Path, crs: &str, boundary: &str, sensors: &str, output: &str
 fn render_into(exp: &Experiment, out: &Path) -> sylva_exp::RunReport {
     let opts = RunOptions {
         output: Some(out.to_path_buf()),
-        spp: None,
-        progress: &NoProgress,
-        info: RunInfo::default(),
+        execute: ExecuteOptions::new(&NoProgress),
     };
     let mut cpu = sylva_cpu::CpuRenderer::new(Some(2));
     sylva_exp::run::run(exp, &mut cpu, &opts).unwrap_or_else(|e| panic!("{e}"))

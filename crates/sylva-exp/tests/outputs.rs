@@ -3,7 +3,7 @@
 //! reproducible.
 
 use std::path::Path;
-use sylva_exp::{Error, Experiment, RunInfo, RunOptions};
+use sylva_exp::{Error, ExecuteOptions, Experiment, RunInfo, RunOptions};
 use sylva_optics::thermal::{band_radiance, PlanckTable};
 use sylva_render::{
     BandImage, BandKind, NoProgress, Pass, Progress, Render, Renderer, Timing, ViewImage,
@@ -120,11 +120,12 @@ fn experiment(dir: &Path) -> Experiment {
 fn run_into(exp: &Experiment, out: &Path) -> sylva_exp::RunReport {
     let opts = RunOptions {
         output: Some(out.to_path_buf()),
-        spp: None,
-        progress: &NoProgress,
-        info: RunInfo {
-            notes: vec!["a note".into()],
-            ..RunInfo::default()
+        execute: ExecuteOptions {
+            info: RunInfo {
+                notes: vec!["a note".into()],
+                ..RunInfo::default()
+            },
+            ..ExecuteOptions::new(&NoProgress)
         },
     };
     sylva_exp::run::run(exp, &mut Synthetic, &opts).expect("run")

@@ -5,7 +5,7 @@
 
 use std::collections::BTreeMap;
 use std::path::Path;
-use sylva_exp::{execute, ExecuteOptions, Experiment, RunInfo, RunOptions, RunResult, SensorTable};
+use sylva_exp::{execute, ExecuteOptions, Experiment, RunOptions, RunResult, SensorTable};
 use sylva_render::NoProgress;
 
 /// Every kind of output: an orthographic map (EXR, GeoTIFF, reflective and thermal quick
@@ -71,12 +71,8 @@ fn experiment(dir: &Path) -> Experiment {
 
 fn cpu_result(exp: &Experiment, scene: &sylva_scene::Scene) -> RunResult {
     let mut cpu = sylva_cpu::CpuRenderer::new(Some(2));
-    let opts = ExecuteOptions {
-        spp: None,
-        progress: &NoProgress,
-        info: RunInfo::default(),
-    };
-    execute(exp, scene, &mut cpu, &opts).unwrap_or_else(|e| panic!("{e}"))
+    execute(exp, scene, &mut cpu, &ExecuteOptions::new(&NoProgress))
+        .unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// The channels of an EXR file by name, as bits.
@@ -234,9 +230,7 @@ fn render_scene_writes_what_execute_then_write_does() {
     let mut cpu = sylva_cpu::CpuRenderer::new(Some(1));
     let opts = RunOptions {
         output: Some(b.clone()),
-        spp: None,
-        progress: &NoProgress,
-        info: RunInfo::default(),
+        execute: ExecuteOptions::new(&NoProgress),
     };
     let report = sylva_exp::render_scene(&exp, &scene, &mut cpu, &opts).expect("render_scene");
     let names: Vec<String> = report

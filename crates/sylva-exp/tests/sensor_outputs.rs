@@ -4,7 +4,7 @@
 //! `spp_used`, `target` and `achieved_error` (equal to `sylva_render::rounds::achieved_error`).
 
 use std::path::Path;
-use sylva_exp::{Experiment, RunInfo, RunOptions};
+use sylva_exp::{ExecuteOptions, Experiment, RunOptions};
 use sylva_optics::thermal::band_radiance;
 use sylva_render::{
     rounds, BandImage, BandKind, NoProgress, Pass, PassCamera, Progress, Render, Renderer,
@@ -176,9 +176,7 @@ fn experiment(dir: &Path) -> Experiment {
 fn run_into(exp: &Experiment, out: &Path) -> sylva_exp::RunReport {
     let opts = RunOptions {
         output: Some(out.to_path_buf()),
-        spp: None,
-        progress: &NoProgress,
-        info: RunInfo::default(),
+        execute: ExecuteOptions::new(&NoProgress),
     };
     sylva_exp::run::run(exp, &mut Synthetic, &opts).expect("run")
 }
@@ -490,9 +488,7 @@ fn a_fisheye_view_without_a_gap_image_is_an_output_error() {
     let out = dir.path().join("out");
     let opts = RunOptions {
         output: Some(out.clone()),
-        spp: None,
-        progress: &NoProgress,
-        info: RunInfo::default(),
+        execute: ExecuteOptions::new(&NoProgress),
     };
     match sylva_exp::run::run(&exp, &mut NoGap, &opts) {
         Err(sylva_exp::Error::Output { message, .. }) => {
@@ -551,9 +547,7 @@ output: out
     let out = dir.path().join("out");
     let opts = RunOptions {
         output: Some(out.clone()),
-        spp: None,
-        progress: &NoProgress,
-        info: RunInfo::default(),
+        execute: ExecuteOptions::new(&NoProgress),
     };
     let mut cpu = sylva_cpu::CpuRenderer::new(Some(2));
     sylva_exp::run::run(&exp, &mut cpu, &opts).expect("cpu run");

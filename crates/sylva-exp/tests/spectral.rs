@@ -4,7 +4,7 @@
 //! spectral inputs (file, line and key).
 
 use std::path::{Path, PathBuf};
-use sylva_exp::{RunInfo, RunOptions};
+use sylva_exp::{ExecuteOptions, RunOptions};
 use sylva_render::NoProgress;
 
 fn repo() -> PathBuf {
@@ -101,9 +101,7 @@ fn a_flat_lambertian_ground_gives_the_srf_and_solar_weighted_mean_in_each_sentin
     let out = dir.path().join("out");
     let opts = RunOptions {
         output: Some(out.clone()),
-        spp: None,
-        progress: &NoProgress,
-        info: RunInfo::default(),
+        execute: ExecuteOptions::new(&NoProgress),
     };
     let mut cpu = sylva_cpu::CpuRenderer::new(Some(2));
     let report = sylva_exp::run::run(&exp, &mut cpu, &opts).unwrap();

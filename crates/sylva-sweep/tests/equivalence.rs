@@ -5,7 +5,7 @@ mod common;
 
 use common::*;
 use sylva_cpu::CpuRenderer;
-use sylva_exp::{RunInfo, RunOptions};
+use sylva_exp::{ExecuteOptions, RunOptions};
 use sylva_render::NoProgress;
 use sylva_sweep::{run_sweep, table_rows, SweepOptions};
 
@@ -56,9 +56,7 @@ fn sweep_rows_equal_the_single_runs_they_stand_for() {
             &mut r,
             &RunOptions {
                 output: Some(dir.path().join(format!("single{k}"))),
-                spp: None,
-                progress: &NoProgress,
-                info: RunInfo::default(),
+                execute: ExecuteOptions::new(&NoProgress),
             },
         )
         .expect("single run");
@@ -97,9 +95,7 @@ fn sweep_rows_equal_the_single_runs_they_stand_for() {
         &mut CpuRenderer::new(Some(2)),
         &RunOptions {
             output: Some(dir.path().join("edited-out")),
-            spp: None,
-            progress: &NoProgress,
-            info: RunInfo::default(),
+            execute: ExecuteOptions::new(&NoProgress),
         },
     )
     .expect("edited run");

@@ -6,7 +6,7 @@ use crate::progress::{ProgressMode, Reporter};
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use sylva_exp::{Experiment, RunInfo, RunOptions, RunReport, SceneReport};
+use sylva_exp::{ExecuteOptions, Experiment, RunInfo, RunOptions, RunReport, SceneReport};
 use sylva_render::Timing;
 use sylva_scene::{Scene, SceneStats};
 
@@ -270,9 +270,11 @@ fn run(
     let progress = Reporter::new(args.progress, args.quiet);
     let opts = RunOptions {
         output: args.output.clone(),
-        spp: args.spp,
-        progress: &progress,
-        info,
+        execute: ExecuteOptions {
+            spp: args.spp,
+            progress: &progress,
+            info,
+        },
     };
     let report: RunReport =
         sylva_exp::render_scene_into(&exp, &scene, chosen.renderer.as_mut(), &opts, folder)
