@@ -1,7 +1,8 @@
 //! Errors of experiments: diagnostics with file, line, column and key path, and run failures.
 
+use crate::span::SpanIndex;
 use std::fmt;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// One problem in an experiment file, located by file, line, column and key path.
 ///
@@ -21,6 +22,26 @@ pub struct Diagnostic {
     pub path: String,
     /// What is wrong, lower case, no trailing period.
     pub message: String,
+}
+
+impl Diagnostic {
+    /// A problem at key `path` of `file`, at that key's line and column in `spans` (or its
+    /// nearest ancestor's): how every check of a key reports.
+    pub fn at_key(
+        file: &Path,
+        spans: &SpanIndex,
+        path: &str,
+        message: impl Into<String>,
+    ) -> Diagnostic {
+        let (line, column) = spans.locate(path);
+        Diagnostic {
+            file: file.to_path_buf(),
+            line,
+            column,
+            path: path.to_string(),
+            message: message.into(),
+        }
+    }
 }
 
 impl fmt::Display for Diagnostic {

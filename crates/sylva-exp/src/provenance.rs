@@ -58,15 +58,12 @@ impl Experiment {
                     self.file.display()
                 );
                 if !force {
-                    let path = "scene.objects".to_string();
-                    let (line, column) = self.spans.locate(&path);
-                    return Err(Error::Invalid(Diagnostics(vec![Diagnostic {
-                        file: self.file.clone(),
-                        line,
-                        column,
-                        path,
+                    return Err(Error::Invalid(Diagnostics(vec![Diagnostic::at_key(
+                        &self.file,
+                        &self.spans,
+                        "scene.objects",
                         message,
-                    }])));
+                    )])));
                 }
                 notes.push(format!("--force: {message}"));
             }

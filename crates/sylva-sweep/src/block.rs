@@ -96,14 +96,8 @@ struct Ctx<'a> {
 
 impl Ctx<'_> {
     fn err(&mut self, path: &str, message: impl Into<String>) {
-        let (line, column) = self.spans.locate(path);
-        self.diags.push(Diagnostic {
-            file: self.file.to_path_buf(),
-            line,
-            column,
-            path: path.to_string(),
-            message: message.into(),
-        });
+        self.diags
+            .push(Diagnostic::at_key(self.file, self.spans, path, message));
     }
 }
 

@@ -180,11 +180,11 @@ pub fn from_str(text: &str, path: &Path) -> Result<Sweep> {
     }
     if failed > 0 {
         if failed > errors.len() {
-            errors.push(Error::Invalid(Diagnostics(vec![diag(
+            errors.push(Error::Invalid(Diagnostics(vec![Diagnostic::at_key(
                 path,
-                sweep.spans.locate("sweep"),
+                &sweep.spans,
                 "sweep",
-                &format!("... and {} more invalid points", failed - errors.len()),
+                format!("... and {} more invalid points", failed - errors.len()),
             )])));
         }
         return Err(if errors.len() == 1 {

@@ -403,16 +403,9 @@ impl Experiment {
     /// An [`Error::Generate`] for object `obj`, pointing at its key `obj.key.what`.
     fn gen_err(&self, obj: &Object, what: &str, e: sylva_gen::Error) -> Error {
         let path = format!("{}.{what}", obj.key);
-        let (line, column) = self.spans.locate(&path);
         Error::Generate {
             object: obj.name.clone(),
-            diagnostic: Diagnostic {
-                file: self.file.clone(),
-                line,
-                column,
-                path,
-                message: e.to_string(),
-            },
+            diagnostic: Diagnostic::at_key(&self.file, &self.spans, &path, e.to_string()),
         }
     }
 
@@ -752,17 +745,9 @@ impl Experiment {
 
     /// A diagnostic at `scene.ground.dem` for the ground object.
     fn dem_err(&self, message: String) -> Error {
-        let path = "scene.ground.dem".to_string();
-        let (line, column) = self.spans.locate(&path);
         Error::Generate {
             object: "ground".into(),
-            diagnostic: Diagnostic {
-                file: self.file.clone(),
-                line,
-                column,
-                path,
-                message,
-            },
+            diagnostic: Diagnostic::at_key(&self.file, &self.spans, "scene.ground.dem", message),
         }
     }
 

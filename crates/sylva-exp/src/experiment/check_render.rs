@@ -56,14 +56,12 @@ impl Experiment {
                 message,
             }) => {
                 let path = self.sensor_field_key(&sensor, field);
-                let (line, column) = self.spans.locate(&path);
-                Err(Error::Invalid(Diagnostics(vec![Diagnostic {
-                    file: self.file.clone(),
-                    line,
-                    column,
-                    path,
+                Err(Error::Invalid(Diagnostics(vec![Diagnostic::at_key(
+                    &self.file,
+                    &self.spans,
+                    &path,
                     message,
-                }])))
+                )])))
             }
             Err(e) => Err(Error::Render(e)),
         }

@@ -62,14 +62,8 @@ fn material_refs(o: &ObjectDef, key: &str) -> Vec<(String, String)> {
 
 impl Validator<'_> {
     pub(crate) fn err(&mut self, path: &str, message: impl Into<String>) {
-        let (line, column) = self.spans.locate(path);
-        self.diags.push(Diagnostic {
-            file: self.file.to_path_buf(),
-            line,
-            column,
-            path: path.to_string(),
-            message: message.into(),
-        });
+        self.diags
+            .push(Diagnostic::at_key(self.file, self.spans, path, message));
     }
 
     /// Checks that `v` is finite; reports and returns false otherwise.
