@@ -30,6 +30,7 @@ pub mod span;
 pub mod spectral;
 pub mod suggest;
 pub mod summary;
+pub mod tables;
 
 pub use atomic::lock_output;
 pub use atomic::write_atomic;
@@ -41,7 +42,9 @@ pub use experiment::{
 pub use limits::{Limits, LimitsDef};
 pub use metadata::{RunInfo, RunMetadata};
 pub use output::{write_outputs, write_outputs_to, OutputReport};
-pub use results::{BandResult, Channel, RunResult, SensorResult, SensorTable, ViewResult};
+pub use results::{
+    BandResult, Channel, ChannelKind, RunResult, SensorResult, SensorTable, ViewResult,
+};
 pub use run::{
     execute, output_dir, render_scene, render_scene_into, run, ExecuteOptions, RunOptions,
     RunReport,

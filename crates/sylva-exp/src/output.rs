@@ -13,8 +13,8 @@ use crate::georef::CameraPose;
 use crate::geotiff::{encode_geotiff, EncodedGeoTiff, GeoBand};
 use crate::metadata::{MapMeta, TimingMeta};
 use crate::quicklook;
-use crate::results::{Look, RunResult, SensorResult, SensorTable, ViewResult};
-use crate::summary::{csv_number, summary_csv, SummaryRow};
+use crate::results::{Look, RunResult, SensorResult, ViewResult};
+use crate::summary::{summary_csv, SummaryRow};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -339,45 +339,6 @@ fn write_view_files(
     Ok(files)
 }
 
-/// The text of a sensor's table file (`SENSOR.brf.csv`, `SENSOR.gap.csv`).
-fn table_csv(table: &SensorTable) -> String {
-    match table {
-        SensorTable::Brf(rows) => {
-            let mut csv =
-                String::from("label,zenith,azimuth,signed_zenith,band,quantity,value,stderr\n");
-            for r in rows {
-                csv.push_str(&format!(
-                    "{},{},{},{},{},{},{},{}\n",
-                    r.label,
-                    csv_number(r.view_zenith),
-                    csv_number(r.view_azimuth),
-                    r.signed_zenith.map(csv_number).unwrap_or_default(),
-                    r.band,
-                    r.quantity.as_str(),
-                    csv_number(r.value),
-                    csv_number(r.stderr)
-                ));
-            }
-            csv
-        }
-        SensorTable::Gap(rings) => {
-            let mut csv =
-                String::from("ring,zenith_lo_deg,zenith_hi_deg,pixels,gap_fraction,stderr\n");
-            for (k, r) in rings.iter().enumerate() {
-                csv.push_str(&format!(
-                    "{k},{},{},{},{},{}\n",
-                    csv_number(r.zenith_lo_deg),
-                    csv_number(r.zenith_hi_deg),
-                    r.pixels,
-                    csv_number(r.gap_fraction),
-                    csv_number(r.stderr)
-                ));
-            }
-            csv
-        }
-    }
-}
-
 /// Writes `run.json` from the result's metadata, with the `write_outputs` stage (computing the
 /// result and writing its files, `started` being when writing began) added last.
 fn write_run_json(result: &RunResult, started: std::time::Instant, path: &Path) -> Result<()> {
@@ -428,7 +389,7 @@ pub fn write_outputs_to(result: &RunResult, mut folder: RunFolder) -> Result<Out
         files.extend(write_view_files(result, sensor, out_dir)?);
         if let (Some(table), Some(file)) = (&sensor.table, &sensor.table_file) {
             let path = out_dir.join(file);
-            write_atomic(&path, table_csv(table).as_bytes())?;
+            write_atomic(&path, table.csv().as_bytes())?;
             files.push(path);
         }
     }

@@ -74,7 +74,7 @@ pub struct SensorResult {
     pub table_file: Option<String>,
 }
 
-/// A sensor's table.
+/// A sensor's table; its columns are [`SensorTable::columns`] ([`crate::tables`]).
 #[derive(Clone, Debug, PartialEq)]
 pub enum SensorTable {
     /// A `brf` sensor: one row per direction and band (its summary rows).
@@ -152,10 +152,63 @@ impl BandResult {
 pub struct Channel {
     /// Its name in the EXR (`red`, `tir.bt`, `gap.stderr`, ...).
     pub name: String,
+    /// What it holds.
+    pub kind: ChannelKind,
     /// Its unit (`1`, `K`, `W m-2 sr-1 um-1`).
     pub unit: &'static str,
     /// The pixels, row by row.
     pub values: Vec<f32>,
+}
+
+/// What a [`Channel`] holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ChannelKind {
+    /// A band's value: BRF (reflective bands) or brightness temperature (thermal ones, K).
+    Value,
+    /// The value's standard error.
+    Stderr,
+    /// A thermal band's band-mean radiance.
+    Radiance,
+    /// The radiance's standard error.
+    RadianceStderr,
+    /// A thermal band's band-centre brightness temperature (`band_centre: true`).
+    BtBandCentre,
+    /// A fisheye's gap fraction (not a band's).
+    Gap,
+    /// The gap fraction's standard error.
+    GapStderr,
+}
+
+impl ChannelKind {
+    /// Every kind, in a view's channel order.
+    pub const ALL: [ChannelKind; 7] = [
+        ChannelKind::Value,
+        ChannelKind::Stderr,
+        ChannelKind::Radiance,
+        ChannelKind::RadianceStderr,
+        ChannelKind::BtBandCentre,
+        ChannelKind::Gap,
+        ChannelKind::GapStderr,
+    ];
+
+    /// Its name as a variable (`value`, `stderr`, `radiance`, `radiance_stderr`,
+    /// `bt_band_centre`, `gap`, `gap_stderr`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ChannelKind::Value => "value",
+            ChannelKind::Stderr => "stderr",
+            ChannelKind::Radiance => "radiance",
+            ChannelKind::RadianceStderr => "radiance_stderr",
+            ChannelKind::BtBandCentre => "bt_band_centre",
+            ChannelKind::Gap => "gap",
+            ChannelKind::GapStderr => "gap_stderr",
+        }
+    }
+
+    /// Whether a band has it ([`BandResult::channels`]); else the view (a fisheye's gap).
+    pub fn per_band(self) -> bool {
+        !matches!(self, ChannelKind::Gap | ChannelKind::GapStderr)
+    }
 }
 
 /// A quick-look PNG of a view.
@@ -229,7 +282,12 @@ fn band_result(
     table: Option<&PlanckTable>,
     band_centre: bool,
 ) -> BandResult {
-    let channel = |name: String, unit, values| Channel { name, unit, values };
+    let channel = |name: String, kind, unit, values| Channel {
+        name,
+        kind,
+        unit,
+        values,
+    };
     match table {
         None => {
             let pi = std::f32::consts::PI;
@@ -240,11 +298,13 @@ fn band_result(
                 channels: vec![
                     channel(
                         name.into(),
+                        ChannelKind::Value,
                         UNIT_ONE,
                         img.mean.iter().map(|m| pi * m).collect(),
                     ),
                     channel(
                         format!("{name}.stderr"),
+                        ChannelKind::Stderr,
                         UNIT_ONE,
                         img.stderr.iter().map(|e| pi * e).collect(),
                     ),
@@ -260,11 +320,22 @@ fn band_result(
                 bt_se.push(bt_stderr(t, m, e) as f32);
             }
             let mut channels = vec![
-                channel(format!("{name}.bt"), UNIT_BT, bt),
-                channel(format!("{name}.stderr"), UNIT_BT, bt_se),
-                channel(format!("{name}.radiance"), UNIT_RADIANCE, img.mean.clone()),
+                channel(format!("{name}.bt"), ChannelKind::Value, UNIT_BT, bt),
+                channel(
+                    format!("{name}.stderr"),
+                    ChannelKind::Stderr,
+                    UNIT_BT,
+                    bt_se,
+                ),
+                channel(
+                    format!("{name}.radiance"),
+                    ChannelKind::Radiance,
+                    UNIT_RADIANCE,
+                    img.mean.clone(),
+                ),
                 channel(
                     format!("{name}.radiance.stderr"),
+                    ChannelKind::RadianceStderr,
                     UNIT_RADIANCE,
                     img.stderr.clone(),
                 ),
@@ -282,7 +353,12 @@ fn band_result(
                         }
                     })
                     .collect();
-                channels.push(channel(format!("{name}.bt_band_centre"), UNIT_BT, tc));
+                channels.push(channel(
+                    format!("{name}.bt_band_centre"),
+                    ChannelKind::BtBandCentre,
+                    UNIT_BT,
+                    tc,
+                ));
             }
             BandResult {
                 band: name.to_string(),
@@ -466,11 +542,13 @@ fn image_sensor(ctx: &Context, sensor: &Sensor, views: &[ViewImage]) -> (SensorR
             Some(g) => vec![
                 Channel {
                     name: "gap".into(),
+                    kind: ChannelKind::Gap,
                     unit: UNIT_ONE,
                     values: g.mean.clone(),
                 },
                 Channel {
                     name: "gap.stderr".into(),
+                    kind: ChannelKind::GapStderr,
                     unit: UNIT_ONE,
                     values: g.stderr.clone(),
                 },

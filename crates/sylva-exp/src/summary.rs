@@ -46,6 +46,14 @@ impl Quantity {
             Quantity::Da => "da",
         }
     }
+
+    /// The unit of its values: `1` for BRF, `K` for the temperatures.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Quantity::Brf => crate::results::UNIT_ONE,
+            Quantity::Bt | Quantity::BtBandCentre | Quantity::Da => crate::results::UNIT_BT,
+        }
+    }
 }
 
 /// One row of `summary.csv`.
