@@ -5,19 +5,15 @@
 //! Everything goes through the workspace's run API: the backend is chosen by
 //! [`sylva_backend::choose`] as `sylva run` chooses it, scenes are reused through
 //! [`sylva_exp::SceneCache`] as `sylva sweep` reuses them, and a run is
-//! [`sylva_exp::execute`], whose [`RunResult`] holds the EXR's channels, the summary rows and
-//! the content of `run.json`; [`Outcome::write`] writes exactly `sylva run`'s files from it.
+//! [`sylva_exp::execute`], whose [`RunResult`] holds the EXR's channels, the summary rows, the
+//! tables and the content of `run.json`; [`Outcome::write`] writes exactly `sylva run`'s files from it.
 
 use serde_json::{json, Value};
 use std::path::Path;
 use std::time::Instant;
-use sylva_exp::georef::{CameraPose, MapGrid};
 use sylva_exp::summary::{band_tables, summary_rows};
-use sylva_exp::{
-    execute, ExecuteOptions, Experiment, Quantity, RunInfo, RunResult, SceneCache, SensorTable,
-    SummaryRow,
-};
-use sylva_render::{Progress, Renderer, SensorKind, Timing, View};
+use sylva_exp::{execute, ExecuteOptions, Experiment, RunInfo, RunResult, SceneCache, SummaryRow};
+use sylva_render::{Progress, Renderer, Timing};
 use sylva_sweep::ACCEL_STAGES;
 
 /// The columns of `summary.csv`, in order (the Python `Result.summary` DataFrame's).
@@ -66,43 +62,11 @@ pub struct Engine {
     accel_builds: usize,
 }
 
-/// One sensor's images: `value` and `stderr` per view, band, row and column (row 0 north for
-/// orthographic views), the EXR's first two channels of each band.
-pub struct SensorImages {
-    /// Sensor name.
-    pub name: String,
-    /// `orthographic`, `perspective`, `fisheye` or `brf`.
-    pub kind: &'static str,
-    /// Columns.
-    pub width: u32,
-    /// Rows.
-    pub height: u32,
-    /// The views, in order.
-    pub views: Vec<View>,
-    /// Band names.
-    pub bands: Vec<String>,
-    /// Per band: `brf` (reflective) or `bt` (thermal).
-    pub quantities: Vec<&'static str>,
-    /// Per band: the unit of `value` (`1` or `K`).
-    pub units: Vec<&'static str>,
-    /// Per band: its wavelength range (µm), if known.
-    pub ranges_um: Vec<Option<[f64; 2]>>,
-    /// Values, view-major then band, row, column.
-    pub value: Vec<f32>,
-    /// Standard errors, laid out as `value`.
-    pub stderr: Vec<f32>,
-    /// Orthographic sensors: the map (world coordinates).
-    pub map: Option<MapGrid>,
-    /// Cameras: the pose (world coordinates).
-    pub pose: Option<CameraPose>,
-}
-
-/// What a run gives, in memory: the run's result, and what Python reads of it.
+/// What a run gives, in memory: the run's result (Python reads it through
+/// [`crate::arrays`]) and its metadata.
 pub struct Outcome {
-    /// The result: summary rows, every channel, CRS, origin and run.json's content.
+    /// The result: summary rows, every channel, the tables, CRS, origin and run.json's content.
     pub result: RunResult,
-    /// Per sensor, its images (value and standard error, laid out for xarray).
-    pub images: Vec<SensorImages>,
     /// The run's metadata: the content of `run.json` (its `write_outputs` stage only once
     /// written) and `cache`, what the session reused.
     pub metadata: Value,
@@ -123,15 +87,6 @@ fn seconds_since(t: Instant, stage: &str) -> Timing {
     Timing {
         stage: stage.into(),
         seconds: t.elapsed().as_secs_f64(),
-    }
-}
-
-fn kind_name(kind: &SensorKind) -> &'static str {
-    match kind {
-        SensorKind::Orthographic { .. } => "orthographic",
-        SensorKind::Perspective { .. } => "perspective",
-        SensorKind::Fisheye { .. } => "fisheye",
-        SensorKind::Brf { .. } => "brf",
     }
 }
 
@@ -252,11 +207,7 @@ impl Engine {
             "renders": self.renders,
             "accel_builds": self.accel_builds,
         });
-        Ok(Outcome {
-            images: images(&result),
-            metadata,
-            result,
-        })
+        Ok(Outcome { result, metadata })
     }
 
     /// The summary rows of `exp` only, as `sylva sweep` computes a point's: no images and
@@ -285,70 +236,4 @@ impl Engine {
         self.count_render(render.timings.iter().map(|t| (t.stage.as_str(), t.seconds)));
         summary_rows(exp, &render, &band_tables(&exp.bands))
     }
-}
-
-/// Every sensor's images from a run's result: per view and band, the EXR's value and
-/// standard-error channels; a `brf` sensor's directions as 1 × 1 images of its table.
-fn images(result: &RunResult) -> Vec<SensorImages> {
-    let quantity = |q: Quantity| match q {
-        Quantity::Bt | Quantity::BtBandCentre | Quantity::Da => "bt",
-        Quantity::Brf => "brf",
-    };
-    let unit = |q: &str| if q == "bt" { "K" } else { "1" };
-    result
-        .sensors
-        .iter()
-        .map(|s| {
-            let first = s.views.first();
-            let (width, height) = first.map_or((0, 0), |v| (v.width, v.height));
-            let mut value = Vec::new();
-            let mut stderr = Vec::new();
-            let (bands, quantities, ranges_um): (Vec<String>, Vec<&'static str>, Vec<_>) =
-                match &s.table {
-                    Some(SensorTable::Brf(rows)) => {
-                        // One row per direction and band, in that order.
-                        let n = rows.len() / s.views.len().max(1);
-                        for r in rows {
-                            value.push(r.value as f32);
-                            stderr.push(r.stderr as f32);
-                        }
-                        let r = &rows[..n.min(rows.len())];
-                        (
-                            r.iter().map(|r| r.band.clone()).collect(),
-                            r.iter().map(|r| quantity(r.quantity)).collect(),
-                            vec![None; r.len()],
-                        )
-                    }
-                    _ => {
-                        for v in &s.views {
-                            for b in &v.bands {
-                                value.extend_from_slice(b.value());
-                                stderr.extend_from_slice(b.stderr());
-                            }
-                        }
-                        let b = first.map_or(&[][..], |v| &v.bands[..]);
-                        (
-                            b.iter().map(|b| b.band.clone()).collect(),
-                            b.iter().map(|b| quantity(b.quantity)).collect(),
-                            b.iter().map(|b| b.wavelength_um).collect(),
-                        )
-                    }
-                };
-            SensorImages {
-                name: s.name.clone(),
-                kind: kind_name(&s.kind),
-                width,
-                height,
-                views: s.views.iter().map(|v| v.view.clone()).collect(),
-                units: quantities.iter().map(|q| unit(q)).collect(),
-                bands,
-                quantities,
-                ranges_um,
-                value,
-                stderr,
-                map: first.and_then(|v| v.map),
-                pose: s.pose.clone(),
-            }
-        })
-        .collect()
 }

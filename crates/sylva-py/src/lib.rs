@@ -1,12 +1,12 @@
 //! `sylva._sylva`, the native module of the Python package `sylva` (python/sylva): experiments
 //! edited by key path and validated as the CLI validates them ([`doc`]), sessions whose render
 //! thread keeps the renderer and the scene cache across runs ([`worker`], [`engine`]), and the
-//! in-memory results of a run.
+//! in-memory results of a run ([`arrays`]).
 //!
 //! Key design decisions:
 //! - **Values cross as JSON text and raw bytes.** Python values go through `json.dumps` into
 //!   YAML values; images come back as little-endian `f32` bytes that numpy views without a
-//!   parser. The module needs no numpy headers and stays one abi3 wheel.
+//!   parser ([`arrays`]). The module needs no numpy headers and stays one abi3 wheel.
 //! - **The render runs on the session's own thread.** The Python thread waits without the GIL
 //!   and checks for signals every 50 ms; Ctrl-C sets the cancel flag that renderers check
 //!   between tiles (CPU) and launches (Vulkan), and raises KeyboardInterrupt once the render
@@ -15,6 +15,7 @@
 //!   `sylva.InternalError`; the render thread makes its engine afresh after one.
 #![warn(missing_docs)]
 
+pub mod arrays;
 pub mod doc;
 pub mod engine;
 pub mod worker;
@@ -27,6 +28,8 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
+use sylva_exp::tables::Cells;
+use sylva_render::View;
 use worker::{CallError, Worker};
 
 create_exception!(
@@ -339,30 +342,35 @@ impl PyRunOutput {
         })
     }
 
-    /// Per sensor, a dict: name, kind, width, height, views (label, zenith, azimuth,
-    /// signed_zenith), bands, quantities, units, wavelength ranges, `value` and `stderr`
-    /// (little-endian f32 bytes, view × band × row × column), `map` (orthographic:
-    /// x and y edges, z_ref), `pose` (cameras, JSON), `crs`, `origin`.
+    /// Per image sensor, a dict: name, kind, width, height, views (label, zenith, azimuth,
+    /// signed_zenith), bands, quantities, wavelength ranges, `variables` (per channel kind:
+    /// name, per_band, units, little-endian f32 bytes laid out view × band × row × column, or
+    /// view × row × column), `map` (orthographic: x and y edges, z_ref, geotransform), `pose`
+    /// (cameras, JSON), `crs`, `origin`.
     fn images<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         guarded(|| {
+            let result = &self.outcome.result;
             let list = PyList::empty(py);
-            for s in &self.outcome.images {
+            for s in arrays::sensor_images(result) {
                 let d = PyDict::new(py);
                 d.set_item("name", &s.name)?;
                 d.set_item("kind", s.kind)?;
                 d.set_item("width", s.width)?;
                 d.set_item("height", s.height)?;
-                let views = PyList::empty(py);
-                for v in &s.views {
-                    views.append((&v.label, v.zenith_deg, v.azimuth_deg, v.signed_zenith_deg))?;
-                }
-                d.set_item("views", views)?;
+                d.set_item("views", views(py, &s.views)?)?;
                 d.set_item("bands", &s.bands)?;
                 d.set_item("quantities", &s.quantities)?;
-                d.set_item("units", &s.units)?;
                 d.set_item("wavelength_um", &s.ranges_um)?;
-                d.set_item("value", PyBytes::new(py, bytemuck::cast_slice(&s.value)))?;
-                d.set_item("stderr", PyBytes::new(py, bytemuck::cast_slice(&s.stderr)))?;
+                let vars = PyList::empty(py);
+                for v in &s.variables {
+                    let vd = PyDict::new(py);
+                    vd.set_item("name", v.name)?;
+                    vd.set_item("per_band", v.per_band)?;
+                    vd.set_item("units", &v.units)?;
+                    vd.set_item("data", PyBytes::new(py, bytemuck::cast_slice(&v.data)))?;
+                    vars.append(vd)?;
+                }
+                d.set_item("variables", vars)?;
                 if let Some(m) = &s.map {
                     let md = PyDict::new(py);
                     md.set_item("x", m.x)?;
@@ -376,12 +384,55 @@ impl PyRunOutput {
                         serde_json::to_string(p).map_err(|e| SylvaError::new_err(e.to_string()))?;
                     d.set_item("pose", text)?;
                 }
-                d.set_item(
-                    "crs",
-                    self.outcome.result.crs.as_ref().map(|c| c.to_string()),
-                )?;
-                d.set_item("origin", self.outcome.result.origin)?;
+                d.set_item("crs", result.crs.as_ref().map(|c| c.to_string()))?;
+                d.set_item("origin", result.origin)?;
                 list.append(d)?;
+            }
+            Ok(list)
+        })
+    }
+
+    /// Per `brf` sensor, a dict: name, views (label, zenith, azimuth, signed_zenith), bands,
+    /// quantities, units, `value` and `stderr` (lists, direction-major), `crs`, `origin`.
+    fn brf<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        guarded(|| {
+            let result = &self.outcome.result;
+            let list = PyList::empty(py);
+            for s in arrays::brf_directions(result) {
+                let d = PyDict::new(py);
+                d.set_item("name", &s.name)?;
+                d.set_item("views", views(py, &s.views)?)?;
+                d.set_item("bands", &s.bands)?;
+                d.set_item("quantities", &s.quantities)?;
+                d.set_item("units", &s.units)?;
+                d.set_item("value", &s.value)?;
+                d.set_item("stderr", &s.stderr)?;
+                d.set_item("crs", result.crs.as_ref().map(|c| c.to_string()))?;
+                d.set_item("origin", result.origin)?;
+                list.append(d)?;
+            }
+            Ok(list)
+        })
+    }
+
+    /// Every sensor's table as `(sensor, file, columns)`, each column `(name, kind, cells)`
+    /// in the CSV file's order; kind `text`, `number`, `optional_number` (None for an empty
+    /// cell) or `count`.
+    fn tables<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        guarded(|| {
+            let list = PyList::empty(py);
+            for (sensor, file, columns) in arrays::tables(&self.outcome.result) {
+                let cols = PyList::empty(py);
+                for c in columns {
+                    let (kind, cells) = match c.cells {
+                        Cells::Text(v) => ("text", PyList::new(py, v)?),
+                        Cells::Number(v) => ("number", PyList::new(py, v)?),
+                        Cells::OptionalNumber(v) => ("optional_number", PyList::new(py, v)?),
+                        Cells::Count(v) => ("count", PyList::new(py, v)?),
+                    };
+                    cols.append((c.name, kind, cells))?;
+                }
+                list.append((sensor, file, cols))?;
             }
             Ok(list)
         })
@@ -399,6 +450,15 @@ impl PyRunOutput {
     fn write(&self, py: Python<'_>, dir: PathBuf) -> PyResult<Vec<PathBuf>> {
         guarded(|| py.detach(|| self.outcome.write(&dir)).map_err(to_py))
     }
+}
+
+/// The views as `(label, zenith, azimuth, signed_zenith)` tuples.
+fn views<'py>(py: Python<'py>, views: &[View]) -> PyResult<Bound<'py, PyList>> {
+    let list = PyList::empty(py);
+    for v in views {
+        list.append((&v.label, v.zenith_deg, v.azimuth_deg, v.signed_zenith_deg))?;
+    }
+    Ok(list)
 }
 
 /// Writes `data` to `path` atomically (a temporary file beside it, then a rename), as every

@@ -8,18 +8,9 @@ import math
 import numpy as np
 import OpenEXR
 import pytest
+from conftest import csv_number
 
 import sylva
-
-
-def csv_number(x: float) -> str:
-    """summary.csv's number format (up to 8 decimals, trailing zeros removed, NaN)."""
-    if not math.isfinite(x):
-        return "NaN"
-    s = f"{x:.8f}"
-    if "." in s:
-        s = s.rstrip("0").rstrip(".")
-    return "0" if s == "-0" else s
 
 
 @pytest.fixture()

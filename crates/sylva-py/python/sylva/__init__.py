@@ -5,7 +5,8 @@
 >>> exp["materials.leaf.optics.nir.reflectance"] = 0.5
 >>> result = exp.run(backend="cpu", spp=4)
 >>> result.summary            # pandas DataFrame, summary.csv's columns
->>> result.images["nadir"]    # xarray.Dataset (view, band, y, x): value, stderr
+>>> result.images["nadir"]    # xarray.Dataset (view, band, y, x): value, stderr, ...
+>>> result.brf, result.tables # brf sensors' directions (xarray), brf/gap tables (pandas)
 """
 
 from ._sylva import InternalError, SylvaError, ValidationError, __version__

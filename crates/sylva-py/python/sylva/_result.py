@@ -11,22 +11,52 @@ import numpy as np
 from . import _sylva
 
 
+# Long names of the image variables (the EXR's channels), by channel kind.
+_LONG_NAMES = {
+    "value": "BRF (reflective bands) or brightness temperature (thermal bands, K)",
+    "stderr": "standard error of value",
+    "radiance": "band-mean spectral radiance (thermal bands)",
+    "radiance_stderr": "standard error of radiance",
+    "bt_band_centre": "band-centre brightness temperature (thermal bands, K)",
+    "gap": "gap fraction: the fraction of the pixel's samples that escaped to the sky",
+    "gap_stderr": "standard error of gap",
+}
+
+
+def _views(views) -> dict:
+    """The coordinates of the `view` dim: label, zenith, azimuth, signed zenith (NaN outside
+    a principal plane)."""
+    return {
+        "view_zenith": ("view", [v[1] for v in views]),
+        "view_azimuth": ("view", [v[2] for v in views]),
+        "signed_zenith": ("view", [np.nan if v[3] is None else v[3] for v in views]),
+    }
+
+
 def _sensor_dataset(s: dict) -> "Any":
     import xarray as xr
 
     nv, nb = len(s["views"]), len(s["bands"])
     h, w = s["height"], s["width"]
-    shape = (nv, nb, h, w)
-    value = np.frombuffer(s["value"], dtype="<f4").reshape(shape).copy()
-    stderr = np.frombuffer(s["stderr"], dtype="<f4").reshape(shape).copy()
-    labels = [v[0] for v in s["views"]]
+    data_vars = {}
+    value_units = None
+    for var in s["variables"]:
+        dims = ("view", "band", "y", "x") if var["per_band"] else ("view", "y", "x")
+        shape = (nv, nb, h, w) if var["per_band"] else (nv, h, w)
+        arr = np.frombuffer(var["data"], dtype="<f4").reshape(shape).copy()
+        attrs = {"long_name": _LONG_NAMES.get(var["name"], var["name"])}
+        units = set(u for u in var["units"] if u)
+        if var["name"] == "value":
+            value_units = var["units"]
+        elif len(units) == 1:
+            attrs["units"] = units.pop()
+        data_vars[var["name"]] = (dims, arr, attrs)
     coords: dict[str, Any] = {
-        "view": labels,
-        "view_zenith": ("view", [v[1] for v in s["views"]]),
-        "view_azimuth": ("view", [v[2] for v in s["views"]]),
+        "view": [v[0] for v in s["views"]],
+        **_views(s["views"]),
         "band": s["bands"],
         "quantity": ("band", s["quantities"]),
-        "unit": ("band", s["units"]),
+        "unit": ("band", value_units if value_units is not None else [""] * nb),
         "wavelength_min_um": ("band", [r[0] if r else np.nan for r in s["wavelength_um"]]),
         "wavelength_max_um": ("band", [r[1] if r else np.nan for r in s["wavelength_um"]]),
     }
@@ -51,27 +81,74 @@ def _sensor_dataset(s: dict) -> "Any":
         coords["y"] = ("y", np.arange(h), {"units": "pixel"})
     if "pose" in s:
         attrs["pose"] = s["pose"]
-    dims = ("view", "band", "y", "x")
+    return xr.Dataset(data_vars, coords=coords, attrs=attrs)
+
+
+def _brf_dataset(s: dict) -> "Any":
+    """A `brf` sensor's values as a Dataset of dims (view, band) whose `view` index is the
+    direction (view_zenith, view_azimuth)."""
+    import pandas as pd
+    import xarray as xr
+
+    nv, nb = len(s["views"]), len(s["bands"])
+    index = pd.MultiIndex.from_arrays(
+        [[v[1] for v in s["views"]], [v[2] for v in s["views"]]],
+        names=["view_zenith", "view_azimuth"])
+    coords = xr.Coordinates.from_pandas_multiindex(index, "view")
+    value = np.asarray(s["value"], dtype=np.float64).reshape(nv, nb)
+    stderr = np.asarray(s["stderr"], dtype=np.float64).reshape(nv, nb)
     ds = xr.Dataset(
         {
-            "value": (dims, value, {"long_name": "BRF (reflective bands) or brightness "
-                                    "temperature (thermal bands, K)"}),
-            "stderr": (dims, stderr, {"long_name": "standard error of value"}),
+            "value": (("view", "band"), value, {
+                "long_name": "image-mean BRF (reflective bands) or brightness temperature "
+                             "(thermal bands, K) of the tile"}),
+            "stderr": (("view", "band"), stderr, {"long_name": "standard error of value"}),
         },
         coords=coords,
-        attrs=attrs,
+        attrs={"sensor": s["name"], "kind": "brf", "scene_origin": list(s["origin"])},
     )
+    ds = ds.assign_coords(
+        label=("view", [v[0] for v in s["views"]]),
+        signed_zenith=("view", [np.nan if v[3] is None else v[3] for v in s["views"]]),
+        band=s["bands"],
+        quantity=("band", s["quantities"]),
+        unit=("band", s["units"]),
+    )
+    if s["crs"] is not None:
+        ds.attrs["crs"] = s["crs"]
     return ds
+
+
+def _table(columns) -> "Any":
+    """A table's DataFrame from its columns `(name, kind, cells)`, in the CSV file's order."""
+    import pandas as pd
+
+    data = {}
+    for name, kind, cells in columns:
+        if kind == "text":
+            data[name] = pd.Series(cells, dtype=object)
+        elif kind == "count":
+            data[name] = pd.Series(cells, dtype=np.int64)
+        else:  # number, optional_number (None: an empty cell)
+            data[name] = pd.Series([np.nan if c is None else c for c in cells],
+                                   dtype=np.float64)
+    return pd.DataFrame(data)
 
 
 class Result:
     """The result of `Experiment.run`.
 
     - `summary`: pandas DataFrame with `summary.csv`'s columns;
-    - `images`: dict sensor -> xarray.Dataset, dims (view, band, y, x), variables `value`
-      (BRF in reflective bands, brightness temperature in K in thermal ones: the EXR's first
-      channel of each band) and `stderr`; orthographic sensors have x/y in world coordinates
+    - `images`: dict image sensor -> xarray.Dataset, every channel of its EXR files:
+      `value` (BRF in reflective bands, brightness temperature in K in thermal ones) and
+      `stderr` with dims (view, band, y, x); thermal bands' `radiance`, `radiance_stderr` and
+      (`band_centre: true`) `bt_band_centre`, NaN in other bands; a fisheye's `gap` and
+      `gap_stderr` with dims (view, y, x). Orthographic sensors have x/y in world coordinates
       (m, pixel centres, row 0 north) and the CRS in `attrs["crs"]`;
+    - `brf`: dict `brf` sensor -> xarray.Dataset of dims (view, band), `view` indexed by
+      (view_zenith, view_azimuth): `value` and `stderr`, as its `SENSOR.brf.csv`;
+    - `tables`: dict sensor -> pandas DataFrame of its `SENSOR.brf.csv` or `SENSOR.gap.csv`
+      (the same columns);
     - `metadata`: the run's metadata (run.json's fields; `cache` counts the session's scene
       builds, renders and acceleration-structure builds);
     - `to_netcdf(path)`, and `write(dir)` for the files `sylva run` writes.
@@ -81,6 +158,8 @@ class Result:
         self._native = native
         self._summary = None
         self._images = None
+        self._brf = None
+        self._tables = None
         self._metadata = None
 
     @property
@@ -99,28 +178,52 @@ class Result:
         return self._images
 
     @property
+    def brf(self) -> dict:
+        if self._brf is None:
+            self._brf = {s["name"]: _brf_dataset(s) for s in self._native.brf()}
+        return self._brf
+
+    @property
+    def tables(self) -> dict:
+        if self._tables is None:
+            self._tables = {sensor: _table(columns)
+                            for sensor, _file, columns in self._native.tables()}
+        return self._tables
+
+    @property
     def metadata(self) -> dict:
         if self._metadata is None:
             self._metadata = json.loads(self._native.metadata_json())
         return self._metadata
 
     def to_dataset(self):
-        """Every sensor's images in one xarray.Dataset (variables `SENSOR_value`,
-        `SENSOR_stderr` with dims `SENSOR_view`, `band`, `SENSOR_y`, `SENSOR_x`), the summary
-        rows along `row`, and the metadata as JSON in `attrs["run_json"]`."""
+        """Everything in one xarray.Dataset: each image sensor's variables as `SENSOR_NAME`
+        (`nadir_value`, `fish_gap`, ...) with dims `SENSOR_view`, `band`, `SENSOR_y`,
+        `SENSOR_x`; each `brf` sensor's `SENSOR_value` and `SENSOR_stderr` with dims
+        `SENSOR_view` (its zenith and azimuth as coordinates) and `band`; each table's columns
+        as `SENSOR_table_COLUMN` along `SENSOR_table_row`; the summary rows along `row`; and
+        the metadata as JSON in `attrs["run_json"]`."""
         import xarray as xr
 
-        parts = []
-        for name, ds in self.images.items():
-            rename = {d: f"{name}_{d}" for d in ("view", "y", "x")}
-            rename.update({"value": f"{name}_value", "stderr": f"{name}_stderr",
-                           "view_zenith": f"{name}_view_zenith",
-                           "view_azimuth": f"{name}_view_azimuth"})
+        def prefixed(name, ds):
+            view_coords = [c for c in ds.coords if ds[c].dims == ("view",)]
+            rename = {d: f"{name}_{d}" for d in ("view", "y", "x") if d in ds.dims}
+            rename.update({v: f"{name}_{v}" for v in ds.data_vars})
+            rename.update({c: f"{name}_{c}" for c in view_coords if c != "view"})
             part = ds.rename(rename)
             for k, v in ds.attrs.items():
-                part[f"{name}_value"].attrs[k] = v if not isinstance(v, list) else np.asarray(v)
+                for var in part.data_vars:
+                    part[var].attrs[k] = v if not isinstance(v, list) else np.asarray(v)
             part.attrs = {}
-            parts.append(part)
+            return part
+
+        parts = [prefixed(name, ds) for name, ds in self.images.items()]
+        for name, ds in self.brf.items():
+            # netCDF holds no multi-index: the direction's angles become plain coordinates.
+            parts.append(prefixed(name, ds.reset_index("view")))
+        for name, df in self.tables.items():
+            table = df.rename_axis(f"{name}_table_row").to_xarray()
+            parts.append(table.rename({c: f"{name}_table_{c}" for c in table.data_vars}))
         summary = self.summary.rename_axis("row").to_xarray()
         summary = summary.rename({c: f"summary_{c}" for c in summary.data_vars})
         out = xr.merge(parts + [summary], compat="no_conflicts", join="outer")
@@ -140,4 +243,5 @@ class Result:
         return [os.fspath(p) for p in self._native.write(os.fspath(dir))]
 
     def __repr__(self) -> str:
-        return f"sylva.Result({len(self.summary)} summary rows, sensors {list(self.images)})"
+        return (f"sylva.Result({len(self.summary)} summary rows, images {list(self.images)}, "
+                f"brf {list(self.brf)}, tables {list(self.tables)})")
