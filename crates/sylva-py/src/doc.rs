@@ -1,8 +1,10 @@
 //! An experiment as Python edits it: the YAML document, edited by sweep key paths
 //! ([`sylva_sweep::KeyPath`]) and validated again after every edit with
-//! [`sylva_exp::from_str`], exactly as a sweep point is; diagnostics are moved back to the
-//! lines and columns of the file the experiment was read from ([`relocate`]), so that an
-//! edit's message is the one `sylva validate` prints for the file with the value written in.
+//! [`sylva_exp::from_str`], exactly as a sweep point is. Diagnostics are placed where the
+//! caller can find them ([`Doc::locate`]): for an experiment read from a file, at the lines and
+//! columns of that file ([`relocate`]), so that an edit's message is the one `sylva validate`
+//! prints for the file with the value written in; for one given as a dict, whose text Sylva
+//! generated, at the key path alone.
 
 use serde_yaml_ng::Value;
 use std::path::{Path, PathBuf};
@@ -10,10 +12,20 @@ use sylva_exp::span::SpanIndex;
 use sylva_exp::{Diagnostic, Diagnostics, Experiment};
 use sylva_sweep::KeyPath;
 
+/// Where an experiment's text came from, which says what its diagnostics point at.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Source {
+    /// A file's text (or text standing for one): diagnostics at its lines and columns.
+    Text,
+    /// A dict (a YAML value): the text is generated, so diagnostics name the key path only.
+    Dict,
+}
+
 /// A validated experiment and the document it came from.
 #[derive(Clone, Debug)]
 pub struct Doc {
     file: PathBuf,
+    source: Source,
     doc: Value,
     /// Key positions in the text the experiment was read from.
     spans: SpanIndex,
@@ -64,6 +76,27 @@ impl Doc {
             .map_err(|e| whole_file(file, format!("not a YAML mapping: {e}")))?;
         Ok(Doc {
             file: file.to_path_buf(),
+            source: Source::Text,
+            doc,
+            spans: SpanIndex::new(&text),
+            original: text,
+            edited: false,
+            exp,
+        })
+    }
+
+    /// Validates the experiment `doc` (the YAML file's structure) as if read from `file`
+    /// (relative paths in it are relative to `file`'s folder); its diagnostics name the key
+    /// path, not a line of the text generated from it.
+    ///
+    /// # Errors
+    /// As [`sylva_exp::from_str`], without lines and columns.
+    pub fn from_dict(doc: Value, file: &Path) -> Result<Doc, Error> {
+        let text = serde_yaml_ng::to_string(&doc).expect("a YAML value serialises");
+        let exp = sylva_exp::from_str(&text, file).map_err(key_paths_only)?;
+        Ok(Doc {
+            file: file.to_path_buf(),
+            source: Source::Dict,
             doc,
             spans: SpanIndex::new(&text),
             original: text,
@@ -75,6 +108,37 @@ impl Doc {
     /// The file the experiment was read from (or stands for).
     pub fn file(&self) -> &Path {
         &self.file
+    }
+
+    /// Where its text came from.
+    pub fn source(&self) -> Source {
+        self.source
+    }
+
+    /// `e`, an error of this experiment found in `generated` (the text its experiment was
+    /// parsed from), with its diagnostics placed for the caller: at the file's lines, or at the
+    /// key path alone for a dict.
+    fn place(&self, e: Error, generated: &str) -> Error {
+        match self.source {
+            Source::Dict => key_paths_only(e),
+            Source::Text if generated == self.original => e,
+            Source::Text => relocate(e, generated, &self.original, &self.spans),
+        }
+    }
+
+    /// `e`, an error of this experiment found after validation (generating or rendering it:
+    /// a generator's failure, a camera below the ground), placed as the validation's
+    /// diagnostics are.
+    pub fn locate(&self, e: Error) -> Error {
+        if e.diagnostics().is_empty() {
+            return e;
+        }
+        let generated = if self.edited {
+            serde_yaml_ng::to_string(&self.doc).expect("a YAML value serialises")
+        } else {
+            self.original.clone()
+        };
+        self.place(e, &generated)
     }
 
     /// The experiment as YAML text: the file's text until the first edit, then the edited
@@ -117,14 +181,74 @@ impl Doc {
             let p = self.path(key)?;
             *p.get_mut(&mut doc).map_err(|m| whole_file(&self.file, m))? = value.clone();
         }
+        self.replace(doc)
+    }
+
+    /// Makes `doc` the document, validated; on error nothing changes.
+    fn replace(&mut self, doc: Value) -> Result<(), Error> {
         let text = serde_yaml_ng::to_string(&doc).expect("a YAML value serialises");
-        let exp = sylva_exp::from_str(&text, &self.file)
-            .map_err(|e| relocate(e, &text, &self.original, &self.spans))?;
+        let exp = sylva_exp::from_str(&text, &self.file).map_err(|e| self.place(e, &text))?;
         self.doc = doc;
         self.exp = exp;
         self.edited = true;
         Ok(())
     }
+
+    /// What [`Doc::restore`] needs to make this document again elsewhere (a pickle, a Dask
+    /// worker): where it came from, the text it was read from, and the edited document, if
+    /// edited (as YAML text), so that messages keep pointing at the caller's lines or keys.
+    pub fn state(&self) -> (Source, &str, Option<String>) {
+        let edited = self
+            .edited
+            .then(|| serde_yaml_ng::to_string(&self.doc).expect("a YAML value serialises"));
+        (self.source, &self.original, edited)
+    }
+
+    /// The document of [`Doc::state`] `(source, original, edited)` for `file`.
+    ///
+    /// # Errors
+    /// As [`Doc::from_text`], [`Doc::from_dict`] and [`Doc::set`].
+    pub fn restore(
+        source: Source,
+        original: String,
+        file: &Path,
+        edited: Option<&str>,
+    ) -> Result<Doc, Error> {
+        let yaml = |text: &str| {
+            serde_yaml_ng::from_str::<Value>(text)
+                .map_err(|e| whole_file(file, format!("not a YAML mapping: {e}")))
+        };
+        let mut doc = match source {
+            Source::Text => Doc::from_text(original, file)?,
+            Source::Dict => Doc::from_dict(yaml(&original)?, file)?,
+        };
+        if let Some(text) = edited {
+            doc.replace(yaml(text)?)?;
+        }
+        Ok(doc)
+    }
+}
+
+/// Applies `fix` to every diagnostic of `e`.
+fn map_diagnostics(e: Error, fix: impl Fn(Diagnostic) -> Diagnostic) -> Error {
+    match e {
+        Error::Invalid(Diagnostics(v)) => {
+            Error::Invalid(Diagnostics(v.into_iter().map(fix).collect()))
+        }
+        Error::Generate { object, diagnostic } => Error::Generate {
+            object,
+            diagnostic: fix(diagnostic),
+        },
+        other => other,
+    }
+}
+
+/// `e` with no lines or columns: its diagnostics read `FILE: KEY PATH: problem`.
+fn key_paths_only(e: Error) -> Error {
+    map_diagnostics(e, |mut d| {
+        (d.line, d.column) = (0, 0);
+        d
+    })
 }
 
 /// The column (1-based) of the value of the key at `(line, column)` of `text`: after the key,
@@ -159,14 +283,5 @@ fn relocate(e: Error, generated: &str, original: &str, spans: &SpanIndex) -> Err
         };
         d
     };
-    match e {
-        Error::Invalid(Diagnostics(v)) => {
-            Error::Invalid(Diagnostics(v.into_iter().map(fix).collect()))
-        }
-        Error::Generate { object, diagnostic } => Error::Generate {
-            object,
-            diagnostic: fix(diagnostic),
-        },
-        other => other,
-    }
+    map_diagnostics(e, fix)
 }

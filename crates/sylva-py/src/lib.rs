@@ -4,9 +4,10 @@
 //! in-memory results of a run ([`arrays`]).
 //!
 //! Key design decisions:
-//! - **Values cross as JSON text and raw bytes.** Python values go through `json.dumps` into
-//!   YAML values; images come back as little-endian `f32` bytes that numpy views without a
-//!   parser ([`arrays`]). The module needs no numpy headers and stays one abi3 wheel.
+//! - **Values cross as plain Python objects and raw bytes.** Dicts, lists, text and numbers
+//!   become YAML values in Rust ([`pyvalue`], naming the key path of one it cannot take);
+//!   images come back as little-endian `f32` bytes that numpy views without a parser
+//!   ([`arrays`]). The module needs no numpy headers and stays one abi3 wheel.
 //! - **The render runs on the session's own thread.** The Python thread waits without the GIL
 //!   and checks for signals every 50 ms; Ctrl-C sets the cancel flag that renderers check
 //!   between tiles (CPU) and launches (Vulkan), and raises KeyboardInterrupt once the render
@@ -18,14 +19,16 @@
 pub mod arrays;
 pub mod doc;
 pub mod engine;
+pub mod pyvalue;
 pub mod worker;
 
-use doc::Doc;
+use doc::{Doc, Source};
 use engine::{Backend, EngineOptions, Outcome, SUMMARY_COLUMNS};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
+use serde_yaml_ng::Value;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 use sylva_exp::tables::Cells;
@@ -94,8 +97,29 @@ fn from_call<R>(r: Result<R, CallError<sylva_exp::Error>>) -> PyResult<R> {
     }
 }
 
-fn json_value(text: &str) -> PyResult<serde_yaml_ng::Value> {
-    serde_json::from_str(text).map_err(|e| PyValueError::new_err(format!("not a value: {e}")))
+/// A run's result, its errors placed as the diagnostics of experiment `doc` are
+/// ([`Doc::locate`]).
+fn from_call_of<R>(r: Result<R, CallError<sylva_exp::Error>>, doc: &Doc) -> PyResult<R> {
+    from_call(r.map_err(|e| match e {
+        CallError::Job(e) => CallError::Job(doc.locate(e)),
+        other => other,
+    }))
+}
+
+/// Python value `obj` at key path `path` of the experiment `file` as a YAML value; a value
+/// that is none raises [`ValidationError`] naming its key path.
+fn yaml_value(obj: &Bound<'_, PyAny>, path: &str, file: &std::path::Path) -> PyResult<Value> {
+    pyvalue::to_yaml(obj, path).map_err(|e| {
+        to_py(sylva_exp::Error::Invalid(sylva_exp::Diagnostics(vec![
+            sylva_exp::Diagnostic {
+                file: file.to_path_buf(),
+                line: 0,
+                column: 0,
+                path: e.path,
+                message: e.message,
+            },
+        ])))
+    })
 }
 
 /// A validated experiment (the Python `sylva.Experiment` wraps it).
@@ -113,6 +137,18 @@ impl PyExperiment {
         guarded(|| {
             Ok(PyExperiment {
                 doc: Doc::load(&path).map_err(to_py)?,
+            })
+        })
+    }
+
+    /// Validates the experiment `d` (a dict of the YAML file's structure) as if read from
+    /// `file`; messages name key paths, not lines.
+    #[staticmethod]
+    fn from_dict(d: &Bound<'_, PyAny>, file: PathBuf) -> PyResult<Self> {
+        guarded(|| {
+            let value = yaml_value(d, "", &file)?;
+            Ok(PyExperiment {
+                doc: Doc::from_dict(value, &file).map_err(to_py)?,
             })
         })
     }
@@ -135,13 +171,13 @@ impl PyExperiment {
         })
     }
 
-    /// Sets `(key path, JSON text)` pairs and validates the result once; nothing changes on
+    /// Sets `(key path, value)` pairs and validates the result once; nothing changes on
     /// error.
-    fn set_json(&mut self, edits: Vec<(String, String)>) -> PyResult<()> {
+    fn set(&mut self, edits: Vec<(String, Bound<'_, PyAny>)>) -> PyResult<()> {
         guarded(|| {
             let edits = edits
                 .into_iter()
-                .map(|(k, v)| Ok((k, json_value(&v)?)))
+                .map(|(k, v)| Ok((k.clone(), yaml_value(&v, &k, self.doc.file())?)))
                 .collect::<PyResult<Vec<_>>>()?;
             self.doc.set(&edits).map_err(to_py)
         })
@@ -163,6 +199,46 @@ impl PyExperiment {
     #[getter]
     fn file(&self) -> PathBuf {
         self.doc.file().to_path_buf()
+    }
+
+    /// Whether it was given as a dict (its messages name key paths, not lines).
+    #[getter]
+    fn given_as_dict(&self) -> bool {
+        self.doc.source() == Source::Dict
+    }
+
+    /// `(given_as_dict, original text, file, edited document as YAML or None)`: what
+    /// [`PyExperiment::restore`] makes the same experiment from, its messages at the same
+    /// lines or keys (pickling, Dask).
+    fn state(&self) -> (bool, String, PathBuf, Option<String>) {
+        let (source, original, edited) = self.doc.state();
+        (
+            source == Source::Dict,
+            original.to_string(),
+            self.doc.file().to_path_buf(),
+            edited,
+        )
+    }
+
+    /// The experiment of a [`PyExperiment::state`].
+    #[staticmethod]
+    #[pyo3(signature = (given_as_dict, original, file, edited = None))]
+    fn restore(
+        given_as_dict: bool,
+        original: String,
+        file: PathBuf,
+        edited: Option<String>,
+    ) -> PyResult<Self> {
+        guarded(|| {
+            let source = if given_as_dict {
+                Source::Dict
+            } else {
+                Source::Text
+            };
+            Ok(PyExperiment {
+                doc: Doc::restore(source, original, &file, edited.as_deref()).map_err(to_py)?,
+            })
+        })
     }
 
     /// The experiment's name.
@@ -214,12 +290,13 @@ impl PySession {
     #[pyo3(signature = (exp, spp = None))]
     fn run(&self, py: Python<'_>, exp: &PyExperiment, spp: Option<u32>) -> PyResult<PyRunOutput> {
         guarded(|| {
-            let exp = exp.doc.exp.clone();
+            let doc = &exp.doc;
+            let exp = doc.exp.clone();
             let r = self
                 .worker
                 .call(py, move |engine, cancel| engine.run(&exp, spp, cancel));
             Ok(PyRunOutput {
-                outcome: from_call(r)?,
+                outcome: from_call_of(r, doc)?,
             })
         })
     }
@@ -242,17 +319,18 @@ impl PySession {
         Vec<PointRows>,
     )> {
         guarded(|| {
-            let points: Vec<Vec<serde_yaml_ng::Value>> = serde_json::from_str(points_json)
+            let points: Vec<Vec<Value>> = serde_json::from_str(points_json)
                 .map_err(|e| PyValueError::new_err(format!("points: {e}")))?;
             let mut doc = exp.doc.clone();
             let r = self.worker.call(py, move |engine, cancel| {
                 let mut keys_of_rows = None;
                 let mut out = Vec::with_capacity(points.len());
                 for values in points {
-                    let edits: Vec<(String, serde_yaml_ng::Value)> =
-                        keys.iter().cloned().zip(values).collect();
+                    let edits: Vec<(String, Value)> = keys.iter().cloned().zip(values).collect();
                     doc.set(&edits)?;
-                    let summary = engine.run_summary(&doc.exp, spp, cancel)?;
+                    let summary = engine
+                        .run_summary(&doc.exp, spp, cancel)
+                        .map_err(|e| doc.locate(e))?;
                     let row_keys: Vec<_> = summary
                         .iter()
                         .map(|r| {

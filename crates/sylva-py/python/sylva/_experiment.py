@@ -50,10 +50,9 @@ def session(backend: str = "auto", device: str | None = None,
     return s
 
 
-def _to_json(value: Any) -> str:
-    if hasattr(value, "item") and callable(value.item):  # numpy scalars
-        value = value.item()
-    return json.dumps(value, allow_nan=False)
+def _restore(given_as_dict: bool, original: str, file: str, edited: str | None) -> "Experiment":
+    """The experiment of a pickle (`Experiment.__reduce__`)."""
+    return Experiment(_sylva.Experiment.restore(given_as_dict, original, file, edited))
 
 
 class Experiment:
@@ -61,8 +60,8 @@ class Experiment:
 
     `exp["materials.leaf.optics.nir.reflectance"] = 0.5` sets a key the file gives and
     validates the whole experiment again; an invalid value raises `sylva.ValidationError` with
-    the message `sylva validate` prints (file:line:column: key: problem) and leaves the
-    experiment unchanged.
+    the message `sylva validate` prints (file:line:column: key: problem; for an experiment
+    given as a dict, file: key: problem) and leaves the experiment unchanged.
     """
 
     def __init__(self, native: Any):
@@ -76,10 +75,12 @@ class Experiment:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any], path: str | os.PathLike = "<dict>") -> "Experiment":
-        """Validates an experiment given as a dict (the YAML file's structure). `path` names it
-        in messages, and relative paths in it are relative to `path`'s folder."""
-        text = json.dumps(d, indent=1, allow_nan=False)
-        return cls(_sylva.Experiment.from_text(text, os.fspath(path)))
+        """Validates an experiment given as a dict (the YAML file's structure: dicts with text
+        keys, lists, text, numbers, booleans, None; numpy values too). `path` names it in
+        messages, which give the key path of each problem (`<dict>: scene.objects[0].
+        leaf_cloud.lai: must be positive, not -1`); relative paths in it are relative to
+        `path`'s folder."""
+        return cls(_sylva.Experiment.from_dict(d, os.fspath(path)))
 
     @classmethod
     def from_text(cls, text: str, path: str | os.PathLike = "<text>") -> "Experiment":
@@ -90,11 +91,11 @@ class Experiment:
         return json.loads(self._native.get_json(key))
 
     def __setitem__(self, key: str, value: Any) -> None:
-        self._native.set_json([(key, _to_json(value))])
+        self._native.set([(key, value)])
 
     def update(self, values: Mapping[str, Any]) -> None:
         """Sets several key paths and validates once (nothing changes on error)."""
-        self._native.set_json([(k, _to_json(v)) for k, v in values.items()])
+        self._native.set(list(values.items()))
 
     def copy(self) -> "Experiment":
         return Experiment(self._native.copy())
@@ -123,7 +124,8 @@ class Experiment:
         return session(backend, device, threads).run(self, spp)
 
     def __reduce__(self):
-        return (Experiment.from_text, (self.to_yaml(), self.file))
+        # The text it was read from and its edits, so that messages keep their lines or keys.
+        return (_restore, self._native.state())
 
     def __repr__(self) -> str:
         return f"sylva.Experiment({self.name!r}, file={self.file!r})"

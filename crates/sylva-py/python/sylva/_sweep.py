@@ -53,11 +53,11 @@ def _json_ready(points):
     return [[v.item() if hasattr(v, "item") else v for v in p] for p in points]
 
 
-def _run_chunk(yaml: str, file: str, keys: list[str], points_json: str, backend: str,
+def _run_chunk(exp: Experiment, keys: list[str], points_json: str, backend: str,
                device: str | None, threads: int | None, spp: int | None):
     """One chunk of points on this process's session (a Dask task: the worker's module-level
-    session keeps its scene across the chunk and across chunks)."""
-    exp = Experiment.from_text(yaml, file)
+    session keeps its scene across the chunk and across chunks; `exp` arrives pickled, its
+    messages at the caller's lines or keys)."""
     rows, out = session(backend, device, threads)._native.run_points(
         exp._native, keys, points_json, spp)
     return rows, out
@@ -96,9 +96,8 @@ def sweep(exp: Experiment, parameters: Mapping[str, Sequence[Any]], combine: str
         else:
             count = math.ceil(n / max(1, chunk))
         parts = _chunks(n, count)
-        yaml, file = exp.to_yaml(), exp.file
         futures = [
-            client.submit(_run_chunk, yaml, file, keys, json.dumps(pj[r.start:r.stop]),
+            client.submit(_run_chunk, exp, keys, json.dumps(pj[r.start:r.stop]),
                           backend, device, threads, spp, pure=False)
             for r in parts
         ]
