@@ -1,12 +1,13 @@
 //! `sylva._sylva`, the native module of the Python package `sylva` (python/sylva): experiments
 //! edited by key path and validated as the CLI validates them ([`doc`]), sessions whose render
 //! thread keeps the renderer and the scene cache across runs ([`worker`], [`engine`]), and the
-//! in-memory results of a run.
+//! in-memory results of a run ([`arrays`]).
 //!
 //! Key design decisions:
-//! - **Values cross as JSON text and raw bytes.** Python values go through `json.dumps` into
-//!   YAML values; images come back as little-endian `f32` bytes that numpy views without a
-//!   parser. The module needs no numpy headers and stays one abi3 wheel.
+//! - **Values cross as plain Python objects and raw bytes.** Dicts, lists, text and numbers
+//!   become YAML values in Rust ([`pyvalue`], naming the key path of one it cannot take);
+//!   images come back as little-endian `f32` bytes that numpy views without a parser
+//!   ([`arrays`]). The module needs no numpy headers and stays one abi3 wheel.
 //! - **The render runs on the session's own thread.** The Python thread waits without the GIL
 //!   and checks for signals every 50 ms; Ctrl-C sets the cancel flag that renderers check
 //!   between tiles (CPU) and launches (Vulkan), and raises KeyboardInterrupt once the render
@@ -15,18 +16,23 @@
 //!   `sylva.InternalError`; the render thread makes its engine afresh after one.
 #![warn(missing_docs)]
 
+pub mod arrays;
 pub mod doc;
 pub mod engine;
+pub mod pyvalue;
 pub mod worker;
 
-use doc::Doc;
+use doc::{Doc, Source};
 use engine::{Backend, EngineOptions, Outcome, SUMMARY_COLUMNS};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
+use serde_yaml_ng::Value;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
+use sylva_exp::tables::Cells;
+use sylva_render::View;
 use worker::{CallError, Worker};
 
 create_exception!(
@@ -91,8 +97,29 @@ fn from_call<R>(r: Result<R, CallError<sylva_exp::Error>>) -> PyResult<R> {
     }
 }
 
-fn json_value(text: &str) -> PyResult<serde_yaml_ng::Value> {
-    serde_json::from_str(text).map_err(|e| PyValueError::new_err(format!("not a value: {e}")))
+/// A run's result, its errors placed as the diagnostics of experiment `doc` are
+/// ([`Doc::locate`]).
+fn from_call_of<R>(r: Result<R, CallError<sylva_exp::Error>>, doc: &Doc) -> PyResult<R> {
+    from_call(r.map_err(|e| match e {
+        CallError::Job(e) => CallError::Job(doc.locate(e)),
+        other => other,
+    }))
+}
+
+/// Python value `obj` at key path `path` of the experiment `file` as a YAML value; a value
+/// that is none raises [`ValidationError`] naming its key path.
+fn yaml_value(obj: &Bound<'_, PyAny>, path: &str, file: &std::path::Path) -> PyResult<Value> {
+    pyvalue::to_yaml(obj, path).map_err(|e| {
+        to_py(sylva_exp::Error::Invalid(sylva_exp::Diagnostics(vec![
+            sylva_exp::Diagnostic {
+                file: file.to_path_buf(),
+                line: 0,
+                column: 0,
+                path: e.path,
+                message: e.message,
+            },
+        ])))
+    })
 }
 
 /// A validated experiment (the Python `sylva.Experiment` wraps it).
@@ -110,6 +137,18 @@ impl PyExperiment {
         guarded(|| {
             Ok(PyExperiment {
                 doc: Doc::load(&path).map_err(to_py)?,
+            })
+        })
+    }
+
+    /// Validates the experiment `d` (a dict of the YAML file's structure) as if read from
+    /// `file`; messages name key paths, not lines.
+    #[staticmethod]
+    fn from_dict(d: &Bound<'_, PyAny>, file: PathBuf) -> PyResult<Self> {
+        guarded(|| {
+            let value = yaml_value(d, "", &file)?;
+            Ok(PyExperiment {
+                doc: Doc::from_dict(value, &file).map_err(to_py)?,
             })
         })
     }
@@ -132,13 +171,13 @@ impl PyExperiment {
         })
     }
 
-    /// Sets `(key path, JSON text)` pairs and validates the result once; nothing changes on
+    /// Sets `(key path, value)` pairs and validates the result once; nothing changes on
     /// error.
-    fn set_json(&mut self, edits: Vec<(String, String)>) -> PyResult<()> {
+    fn set(&mut self, edits: Vec<(String, Bound<'_, PyAny>)>) -> PyResult<()> {
         guarded(|| {
             let edits = edits
                 .into_iter()
-                .map(|(k, v)| Ok((k, json_value(&v)?)))
+                .map(|(k, v)| Ok((k.clone(), yaml_value(&v, &k, self.doc.file())?)))
                 .collect::<PyResult<Vec<_>>>()?;
             self.doc.set(&edits).map_err(to_py)
         })
@@ -160,6 +199,46 @@ impl PyExperiment {
     #[getter]
     fn file(&self) -> PathBuf {
         self.doc.file().to_path_buf()
+    }
+
+    /// Whether it was given as a dict (its messages name key paths, not lines).
+    #[getter]
+    fn given_as_dict(&self) -> bool {
+        self.doc.source() == Source::Dict
+    }
+
+    /// `(given_as_dict, original text, file, edited document as YAML or None)`: what
+    /// [`PyExperiment::restore`] makes the same experiment from, its messages at the same
+    /// lines or keys (pickling, Dask).
+    fn state(&self) -> (bool, String, PathBuf, Option<String>) {
+        let (source, original, edited) = self.doc.state();
+        (
+            source == Source::Dict,
+            original.to_string(),
+            self.doc.file().to_path_buf(),
+            edited,
+        )
+    }
+
+    /// The experiment of a [`PyExperiment::state`].
+    #[staticmethod]
+    #[pyo3(signature = (given_as_dict, original, file, edited = None))]
+    fn restore(
+        given_as_dict: bool,
+        original: String,
+        file: PathBuf,
+        edited: Option<String>,
+    ) -> PyResult<Self> {
+        guarded(|| {
+            let source = if given_as_dict {
+                Source::Dict
+            } else {
+                Source::Text
+            };
+            Ok(PyExperiment {
+                doc: Doc::restore(source, original, &file, edited.as_deref()).map_err(to_py)?,
+            })
+        })
     }
 
     /// The experiment's name.
@@ -211,12 +290,13 @@ impl PySession {
     #[pyo3(signature = (exp, spp = None))]
     fn run(&self, py: Python<'_>, exp: &PyExperiment, spp: Option<u32>) -> PyResult<PyRunOutput> {
         guarded(|| {
-            let exp = exp.doc.exp.clone();
+            let doc = &exp.doc;
+            let exp = doc.exp.clone();
             let r = self
                 .worker
                 .call(py, move |engine, cancel| engine.run(&exp, spp, cancel));
             Ok(PyRunOutput {
-                outcome: from_call(r)?,
+                outcome: from_call_of(r, doc)?,
             })
         })
     }
@@ -239,17 +319,18 @@ impl PySession {
         Vec<PointRows>,
     )> {
         guarded(|| {
-            let points: Vec<Vec<serde_yaml_ng::Value>> = serde_json::from_str(points_json)
+            let points: Vec<Vec<Value>> = serde_json::from_str(points_json)
                 .map_err(|e| PyValueError::new_err(format!("points: {e}")))?;
             let mut doc = exp.doc.clone();
             let r = self.worker.call(py, move |engine, cancel| {
                 let mut keys_of_rows = None;
                 let mut out = Vec::with_capacity(points.len());
                 for values in points {
-                    let edits: Vec<(String, serde_yaml_ng::Value)> =
-                        keys.iter().cloned().zip(values).collect();
+                    let edits: Vec<(String, Value)> = keys.iter().cloned().zip(values).collect();
                     doc.set(&edits)?;
-                    let summary = engine.run_summary(&doc.exp, spp, cancel)?;
+                    let summary = engine
+                        .run_summary(&doc.exp, spp, cancel)
+                        .map_err(|e| doc.locate(e))?;
                     let row_keys: Vec<_> = summary
                         .iter()
                         .map(|r| {
@@ -339,30 +420,35 @@ impl PyRunOutput {
         })
     }
 
-    /// Per sensor, a dict: name, kind, width, height, views (label, zenith, azimuth,
-    /// signed_zenith), bands, quantities, units, wavelength ranges, `value` and `stderr`
-    /// (little-endian f32 bytes, view × band × row × column), `map` (orthographic:
-    /// x and y edges, z_ref), `pose` (cameras, JSON), `crs`, `origin`.
+    /// Per image sensor, a dict: name, kind, width, height, views (label, zenith, azimuth,
+    /// signed_zenith), bands, quantities, wavelength ranges, `variables` (per channel kind:
+    /// name, per_band, units, little-endian f32 bytes laid out view × band × row × column, or
+    /// view × row × column), `map` (orthographic: x and y edges, z_ref, geotransform), `pose`
+    /// (cameras, JSON), `crs`, `origin`.
     fn images<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         guarded(|| {
+            let result = &self.outcome.result;
             let list = PyList::empty(py);
-            for s in &self.outcome.images {
+            for s in arrays::sensor_images(result) {
                 let d = PyDict::new(py);
                 d.set_item("name", &s.name)?;
                 d.set_item("kind", s.kind)?;
                 d.set_item("width", s.width)?;
                 d.set_item("height", s.height)?;
-                let views = PyList::empty(py);
-                for v in &s.views {
-                    views.append((&v.label, v.zenith_deg, v.azimuth_deg, v.signed_zenith_deg))?;
-                }
-                d.set_item("views", views)?;
+                d.set_item("views", views(py, &s.views)?)?;
                 d.set_item("bands", &s.bands)?;
                 d.set_item("quantities", &s.quantities)?;
-                d.set_item("units", &s.units)?;
                 d.set_item("wavelength_um", &s.ranges_um)?;
-                d.set_item("value", PyBytes::new(py, bytemuck::cast_slice(&s.value)))?;
-                d.set_item("stderr", PyBytes::new(py, bytemuck::cast_slice(&s.stderr)))?;
+                let vars = PyList::empty(py);
+                for v in &s.variables {
+                    let vd = PyDict::new(py);
+                    vd.set_item("name", v.name)?;
+                    vd.set_item("per_band", v.per_band)?;
+                    vd.set_item("units", &v.units)?;
+                    vd.set_item("data", PyBytes::new(py, bytemuck::cast_slice(&v.data)))?;
+                    vars.append(vd)?;
+                }
+                d.set_item("variables", vars)?;
                 if let Some(m) = &s.map {
                     let md = PyDict::new(py);
                     md.set_item("x", m.x)?;
@@ -376,12 +462,55 @@ impl PyRunOutput {
                         serde_json::to_string(p).map_err(|e| SylvaError::new_err(e.to_string()))?;
                     d.set_item("pose", text)?;
                 }
-                d.set_item(
-                    "crs",
-                    self.outcome.result.crs.as_ref().map(|c| c.to_string()),
-                )?;
-                d.set_item("origin", self.outcome.result.origin)?;
+                d.set_item("crs", result.crs.as_ref().map(|c| c.to_string()))?;
+                d.set_item("origin", result.origin)?;
                 list.append(d)?;
+            }
+            Ok(list)
+        })
+    }
+
+    /// Per `brf` sensor, a dict: name, views (label, zenith, azimuth, signed_zenith), bands,
+    /// quantities, units, `value` and `stderr` (lists, direction-major), `crs`, `origin`.
+    fn brf<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        guarded(|| {
+            let result = &self.outcome.result;
+            let list = PyList::empty(py);
+            for s in arrays::brf_directions(result) {
+                let d = PyDict::new(py);
+                d.set_item("name", &s.name)?;
+                d.set_item("views", views(py, &s.views)?)?;
+                d.set_item("bands", &s.bands)?;
+                d.set_item("quantities", &s.quantities)?;
+                d.set_item("units", &s.units)?;
+                d.set_item("value", &s.value)?;
+                d.set_item("stderr", &s.stderr)?;
+                d.set_item("crs", result.crs.as_ref().map(|c| c.to_string()))?;
+                d.set_item("origin", result.origin)?;
+                list.append(d)?;
+            }
+            Ok(list)
+        })
+    }
+
+    /// Every sensor's table as `(sensor, file, columns)`, each column `(name, kind, cells)`
+    /// in the CSV file's order; kind `text`, `number`, `optional_number` (None for an empty
+    /// cell) or `count`.
+    fn tables<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        guarded(|| {
+            let list = PyList::empty(py);
+            for (sensor, file, columns) in arrays::tables(&self.outcome.result) {
+                let cols = PyList::empty(py);
+                for c in columns {
+                    let (kind, cells) = match c.cells {
+                        Cells::Text(v) => ("text", PyList::new(py, v)?),
+                        Cells::Number(v) => ("number", PyList::new(py, v)?),
+                        Cells::OptionalNumber(v) => ("optional_number", PyList::new(py, v)?),
+                        Cells::Count(v) => ("count", PyList::new(py, v)?),
+                    };
+                    cols.append((c.name, kind, cells))?;
+                }
+                list.append((sensor, file, cols))?;
             }
             Ok(list)
         })
@@ -399,6 +528,15 @@ impl PyRunOutput {
     fn write(&self, py: Python<'_>, dir: PathBuf) -> PyResult<Vec<PathBuf>> {
         guarded(|| py.detach(|| self.outcome.write(&dir)).map_err(to_py))
     }
+}
+
+/// The views as `(label, zenith, azimuth, signed_zenith)` tuples.
+fn views<'py>(py: Python<'py>, views: &[View]) -> PyResult<Bound<'py, PyList>> {
+    let list = PyList::empty(py);
+    for v in views {
+        list.append((&v.label, v.zenith_deg, v.azimuth_deg, v.signed_zenith_deg))?;
+    }
+    Ok(list)
 }
 
 /// Writes `data` to `path` atomically (a temporary file beside it, then a rename), as every
