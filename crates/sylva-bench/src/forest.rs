@@ -128,6 +128,7 @@ pub fn forest_spec(p: &ForestParams, scene: &Scene) -> RenderSpec {
         Band {
             name: "red".into(),
             range_um: Some([0.59, 0.67]),
+            srf: None,
             kind: BandKind::Reflective {
                 direct_fraction: 0.876,
             },
@@ -135,6 +136,7 @@ pub fn forest_spec(p: &ForestParams, scene: &Scene) -> RenderSpec {
         Band {
             name: "nir".into(),
             range_um: Some([0.85, 1.0]),
+            srf: None,
             kind: BandKind::Reflective {
                 direct_fraction: 0.923,
             },
@@ -144,6 +146,7 @@ pub fn forest_spec(p: &ForestParams, scene: &Scene) -> RenderSpec {
         bands.push(Band {
             name: "tir".into(),
             range_um: Some([8.0, 14.0]),
+            srf: None,
             kind: BandKind::Thermal {
                 sky_temperature_k: 260.0,
             },

@@ -90,6 +90,7 @@ fn spec() -> RenderSpec {
     let band = |name: &str, f: f64| Band {
         name: name.into(),
         range_um: None,
+        srf: None,
         kind: BandKind::Reflective { direct_fraction: f },
     };
     RenderSpec {

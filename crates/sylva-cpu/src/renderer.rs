@@ -510,6 +510,7 @@ mod tests {
             bands: vec![Band {
                 name: "nir".into(),
                 range_um: Some([0.85, 1.0]),
+                srf: None,
                 kind: BandKind::Reflective {
                     direct_fraction: 0.9,
                 },

@@ -17,7 +17,7 @@ use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::time::Instant;
 use sylva_optics::sensor::Fisheye;
-use sylva_optics::thermal::{band_centre_temperature, PlanckTable};
+use sylva_optics::thermal::PlanckTable;
 use sylva_render::rounds::{self, GapRing};
 use sylva_render::{BandImage, Render, Sensor, SensorKind, View, ViewImage};
 use sylva_scene::Crs;
@@ -270,13 +270,12 @@ fn band_result(
                 ),
             ];
             if band_centre {
-                let r = t.range_um();
                 let tc = img
                     .mean
                     .iter()
                     .map(|&m| {
                         if m > 0.0 {
-                            band_centre_temperature(r, m as f64) as f32
+                            t.centre_temperature(m as f64) as f32
                         } else {
                             f32::NAN
                         }

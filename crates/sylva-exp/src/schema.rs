@@ -159,7 +159,7 @@ pub struct ExperimentFile {
     /// Spectral bands by name (any number: more than 8 are rendered in passes of 8 over the same
     /// scene, sylva_render::render_bands). Band names are used in
     /// `optics`, EXR channel names and `summary.csv`; letters, digits, `_` and `-` only. A
-    /// sensor block (`sensor: NAME` or `srf: FILE.csv`, `only`, `direct_fraction`) adds a
+    /// sensor block (`sensor: NAME` or `srf: FILE.csv`, `only`, `direct_fraction` or `thermal`) adds a
     /// sensor's bands (docs/EXPERIMENTS.md, "Spectra").
     pub bands: crate::spectral::BandsDef,
     /// The sun.
@@ -1116,21 +1116,23 @@ impl<'de> Deserialize<'de> for TemperatureDef {
 number_or_map_json_schema!(TemperatureDef);
 
 /// One entry of `bands`: a reflective band `{range_um, direct_fraction}` (or `{srf,
-/// direct_fraction}`) or a thermal band `{range_um, thermal: {sky_temperature}}`.
+/// direct_fraction}`) or a thermal band `{range_um, thermal: {sky_temperature}}` (or `{srf,
+/// thermal}`).
 #[derive(Clone, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct BandDef {
-    /// `[λ1, λ2]`, the band's wavelength range (µm, 0 < λ1 < λ2). Required for thermal bands
-    /// (the band-mean Planck radiance integrates over it); informative for reflective ones.
+    /// `[λ1, λ2]`, the band's wavelength range (µm, 0 < λ1 < λ2). A thermal band needs it or
+    /// `srf` (the band-mean Planck radiance integrates over it); informative for reflective
+    /// ones.
     pub range_um: Option<[f64; 2]>,
     /// Reflective bands: the sun's share f of the unit horizontal irradiance, 0 ≤ f ≤ 1; the sky
     /// gives 1 − f as isotropic radiance (PHYSICS.md, "Illumination"). Required.
     pub direct_fraction: Option<f64>,
-    /// Makes the band thermal: emission by band-mean Planck radiance, outputs in brightness
-    /// temperature.
+    /// Makes the band thermal: emission by band-mean Planck radiance (weighted by `srf` where
+    /// given), outputs in brightness temperature.
     pub thermal: Option<ThermalDef>,
-    /// Reflective bands: the band's spectral response, a CSV `wavelength_nm,response` (or
-    /// `wavelength_um`), instead of `range_um` (which becomes the response's support).
+    /// The band's spectral response, a CSV `wavelength_nm,response` (or `wavelength_um`),
+    /// instead of `range_um` (which becomes the response's support).
     pub srf: Option<PathBuf>,
 }
 
@@ -1143,7 +1145,7 @@ pub struct ThermalDef {
     /// Or the sky's band-mean radiance (W m⁻² sr⁻¹ µm⁻¹, > 0), instead of `sky_temperature`.
     pub sky_radiance: Option<f64>,
     /// Also report the band-centre brightness temperature the peer models use (Planck inverted
-    /// at (λ1 + λ2)/2): EXR channel `BAND.bt_band_centre` and `summary.csv` rows of quantity
+    /// at (λ1 + λ2)/2, or at the response-weighted centre of a tabulated response): EXR channel `BAND.bt_band_centre` and `summary.csv` rows of quantity
     /// `bt_band_centre`. Default false.
     #[serde(default)]
     pub band_centre: bool,

@@ -10,7 +10,7 @@
 //! is the response's support. [`Spectral`] keeps where each band value came from for `run.json`.
 
 use crate::experiment::Validator;
-use crate::schema::{BandDef, NamedMap, OpticsDef};
+use crate::schema::{BandDef, NamedMap, OpticsDef, ThermalDef};
 use crate::suggest;
 use schemars::{json_schema, JsonSchema, Schema, SchemaGenerator};
 use serde::de::{self, Deserializer, MapAccess, Visitor};
@@ -216,12 +216,13 @@ impl JsonSchema for OpticsMapDef {
 /// `bands`: bands by name (as always), and optionally a sensor block that expands into bands:
 /// `sensor: NAME` (a bundled sensor) or `srf: FILE.csv` (a table `band,wavelength_nm,response`),
 /// with `only: [..]` (a subset, by the agency's band names) and `direct_fraction` (of every
-/// band of the block; they are reflective).
+/// band of the block, when they are reflective) or `thermal` (their sky, when they are thermal:
+/// `landsat-8-tirs`).
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct BandsDef {
     /// Bands by name, in file order (after the block's).
     pub named: NamedMap<BandDef>,
-    /// A bundled sensor: `sentinel-2a-msi`, `sentinel-2b-msi`, `landsat-8-oli`.
+    /// A bundled sensor ([`srf::SENSORS`]).
     pub sensor: Option<String>,
     /// Or a response table of several bands.
     pub srf: Option<PathBuf>,
@@ -229,10 +230,12 @@ pub struct BandsDef {
     pub only: Option<Vec<String>>,
     /// The sun's share f of the block's bands (reflective), 0 ≤ f ≤ 1.
     pub direct_fraction: Option<f64>,
+    /// Or makes the block's bands thermal, with this sky (as a thermal band's `thermal`).
+    pub thermal: Option<ThermalDef>,
 }
 
 /// The keys of `bands` that belong to the sensor block.
-pub const BAND_BLOCK_KEYS: [&str; 4] = ["sensor", "srf", "only", "direct_fraction"];
+pub const BAND_BLOCK_KEYS: [&str; 5] = ["sensor", "srf", "only", "direct_fraction", "thermal"];
 
 impl BandsDef {
     /// Whether no band is given.
@@ -248,7 +251,8 @@ impl<'de> Deserialize<'de> for BandsDef {
             type Value = BandsDef;
             fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
                 f.write_str(
-                    "a mapping from band names to bands (or sensor, srf, only, direct_fraction)",
+                    "a mapping from band names to bands (or sensor, srf, only, direct_fraction, \
+                     thermal)",
                 )
             }
             fn visit_unit<E: de::Error>(self) -> Result<BandsDef, E> {
@@ -274,6 +278,10 @@ impl<'de> Deserialize<'de> for BandsDef {
                             let v = map.next_value()?;
                             out.direct_fraction.get_or_insert(v);
                         }
+                        "thermal" => {
+                            let v = map.next_value()?;
+                            out.thermal.get_or_insert(v);
+                        }
                         _ => {
                             let v: BandDef = map.next_value()?;
                             if out.named.get(&key).is_none() {
@@ -295,13 +303,14 @@ impl JsonSchema for BandsDef {
     }
     fn json_schema(g: &mut SchemaGenerator) -> Schema {
         json_schema!({
-            "description": "Bands by name, and optionally a sensor block: `sensor: NAME` or `srf: FILE.csv`, with `only: [..]` and `direct_fraction`.",
+            "description": "Bands by name, and optionally a sensor block: `sensor: NAME` or `srf: FILE.csv`, with `only: [..]` and `direct_fraction` (reflective) or `thermal` (thermal).",
             "type": ["object", "null"],
             "properties": {
                 "sensor": {"type": "string", "enum": srf::SENSORS},
                 "srf": {"type": "string"},
                 "only": {"type": "array", "items": {"type": "string"}},
                 "direct_fraction": {"type": "number"},
+                "thermal": g.subschema_for::<ThermalDef>(),
             },
             "additionalProperties": g.subschema_for::<BandDef>(),
         })
@@ -497,9 +506,6 @@ impl Validator<'_> {
                 let key = "bands.sensor";
                 if let Some(bands) = srf::sensor(name) {
                     Some((key, bands.to_vec(), name.clone()))
-                } else if let Some((_, why)) = srf::NOT_BUNDLED.iter().find(|(n, _)| n == name) {
-                    self.err(key, format!("sensor `{name}`: {why}"));
-                    None
                 } else {
                     self.err(key, suggest::unknown("sensor", name, &srf::SENSORS));
                     None
@@ -519,9 +525,10 @@ impl Validator<'_> {
                 }
             }
             (None, None) => {
-                for k in ["only", "direct_fraction"] {
+                for k in ["only", "direct_fraction", "thermal"] {
                     let present = match k {
                         "only" => src.only.is_some(),
+                        "thermal" => src.thermal.is_some(),
                         _ => src.direct_fraction.is_some(),
                     };
                     if present {
@@ -562,17 +569,50 @@ impl Validator<'_> {
                     v
                 }
             };
-            let f = match src.direct_fraction {
-                Some(f) => Some(f),
-                None => {
+            let thermal_sensor = srf::THERMAL_SENSORS.contains(&source.as_str());
+            let (f, thermal) = match (src.direct_fraction, src.thermal) {
+                (Some(_), Some(_)) => {
                     self.err(
-                        "bands",
+                        "bands.thermal",
+                        "give `direct_fraction` (reflective bands) or `thermal` (thermal bands), \
+                         not both",
+                    );
+                    (None, None)
+                }
+                (Some(_), None) if thermal_sensor => {
+                    self.err(
+                        "bands.direct_fraction",
                         format!(
-                            "missing field `direct_fraction`: the bands of `{}` are reflective",
-                            &key[6..]
+                            "the bands of `{source}` are thermal: give `thermal: \
+                             {{sky_temperature: K}}` instead of `direct_fraction`"
                         ),
                     );
-                    None
+                    (None, None)
+                }
+                (None, Some(_)) if src.sensor.is_some() && !thermal_sensor => {
+                    self.err(
+                        "bands.thermal",
+                        format!(
+                            "the bands of `{source}` are reflective: give `direct_fraction` \
+                             instead of `thermal`"
+                        ),
+                    );
+                    (None, None)
+                }
+                (f, t @ Some(_)) => (f, t),
+                (Some(f), None) => (Some(f), None),
+                (None, None) => {
+                    let need = if thermal_sensor {
+                        "`thermal`: the bands of `{}` are thermal"
+                    } else {
+                        "`direct_fraction` (or `thermal` for thermal bands): the bands of `{}` \
+                         are reflective"
+                    };
+                    self.err(
+                        "bands",
+                        format!("missing field {}", need.replace("{}", &source)),
+                    );
+                    (None, None)
                 }
             };
             for j in chosen {
@@ -581,7 +621,7 @@ impl Validator<'_> {
                 let def = BandDef {
                     range_um: Some(response.support_um()),
                     direct_fraction: f,
-                    thermal: None,
+                    thermal,
                     srf: None,
                 };
                 out.push(ExpandedBand {
@@ -608,13 +648,6 @@ impl Validator<'_> {
                     let fkey = format!("{key}.srf");
                     if def.range_um.is_some() {
                         self.err(&fkey, "give `range_um` or `srf`, not both (the range is the response's support)");
-                    }
-                    if def.thermal.is_some() {
-                        self.err(
-                            &fkey,
-                            "a thermal band takes `range_um` (a box band); tabulated responses are \
-                             for reflective bands",
-                        );
                     }
                     let Some((full, text)) = self.read_text(&fkey, file) else {
                         continue;

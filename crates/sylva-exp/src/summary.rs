@@ -6,9 +6,8 @@
 
 use crate::error::{Error, Result};
 use crate::experiment::Experiment;
-use std::sync::Mutex;
-use sylva_optics::thermal::{band_centre_temperature, planck_dt, PlanckTable};
-use sylva_render::{Band, BandKind, Render, SensorKind};
+use sylva_optics::thermal::{planck_dt, PlanckTable};
+use sylva_render::{Band, Render, SensorKind};
 
 /// The columns of `summary.csv`, in order.
 pub const SUMMARY_COLUMNS: [&str; 7] = [
@@ -155,12 +154,14 @@ pub fn band_mean_value(table: Option<&PlanckTable>, m: f64, e: f64) -> (Quantity
 }
 
 /// The band-centre brightness temperature of image-mean radiance `m` (standard error `e`) and
-/// its error, `e / (∂B/∂T)` at the band centre.
+/// its error, `e / (∂B/∂T)` at the band centre ([`PlanckTable::centre_um`]).
 pub fn band_centre_value(table: &PlanckTable, m: f64, e: f64) -> (Quantity, f64, f64) {
-    let r = table.range_um();
-    let tc = band_centre_temperature(r, m);
-    let lc = 0.5 * (r[0] + r[1]);
-    (Quantity::BtBandCentre, tc, e / planck_dt(lc, tc))
+    let tc = table.centre_temperature(m);
+    (
+        Quantity::BtBandCentre,
+        tc,
+        e / planck_dt(table.centre_um(), tc),
+    )
 }
 
 /// The directional-anisotropy rows (`da`: BT minus the mean BT over the views) of band `band`
@@ -189,34 +190,10 @@ pub fn anisotropy_rows(rows: &[SummaryRow], band: &str) -> Vec<SummaryRow> {
         .collect()
 }
 
-/// Planck tables kept across runs by band range: building one takes milliseconds, as long as
-/// a small render, and a sweep or a retrieval loop asks for the same few again and again.
-static PLANCK_TABLES: Mutex<Vec<([u64; 2], PlanckTable)>> = Mutex::new(Vec::new());
-/// Most tables kept (the oldest goes first).
-const PLANCK_TABLES_KEPT: usize = 32;
-
-/// The Planck table of each band: `Some` for a thermal band (with its range), `None` for a
-/// reflective one. Tables are cached by range across calls.
+/// The Planck table of each band: `Some` for a thermal band (weighted by its response,
+/// [`Band::planck_table`]), `None` for a reflective one.
 pub fn band_tables(bands: &[Band]) -> Vec<Option<PlanckTable>> {
-    let mut cache = PLANCK_TABLES.lock().unwrap_or_else(|p| p.into_inner());
-    bands
-        .iter()
-        .map(|b| match (&b.kind, b.range_um) {
-            (BandKind::Thermal { .. }, Some(r)) => {
-                let key = [r[0].to_bits(), r[1].to_bits()];
-                if let Some((_, t)) = cache.iter().find(|(k, _)| *k == key) {
-                    return Some(t.clone());
-                }
-                let t = PlanckTable::new(r);
-                if cache.len() >= PLANCK_TABLES_KEPT {
-                    cache.remove(0);
-                }
-                cache.push((key, t.clone()));
-                Some(t)
-            }
-            _ => None,
-        })
-        .collect()
+    bands.iter().map(Band::planck_table).collect()
 }
 
 /// Checks that `render` is the experiment's: view for view (sensor and label), band for band,
@@ -364,27 +341,5 @@ mod tests {
             summary_csv(&[]),
             "sensor,view_zenith,view_azimuth,band,quantity,value,stderr\n"
         );
-    }
-
-    #[test]
-    fn cached_tables_equal_fresh_ones() {
-        let band = |name: &str, r: [f64; 2]| Band {
-            name: name.into(),
-            range_um: Some(r),
-            kind: BandKind::Thermal {
-                sky_temperature_k: 250.0,
-            },
-        };
-        let bands = [band("tir", [8.0, 14.0]), band("tir2", [10.5, 11.5])];
-        let a = band_tables(&bands);
-        let b = band_tables(&bands);
-        for (a, b) in a.iter().zip(&b) {
-            let (a, b) = (a.as_ref().unwrap(), b.as_ref().unwrap());
-            assert_eq!(a.range_um(), b.range_um());
-            let fresh = PlanckTable::new(a.range_um());
-            for l in [1.0, 5.0, 9.0] {
-                assert_eq!(a.temperature(l).to_bits(), fresh.temperature(l).to_bits());
-            }
-        }
     }
 }

@@ -145,6 +145,149 @@ fn a_flat_lambertian_ground_gives_the_srf_and_solar_weighted_mean_in_each_sentin
         .contains("soil-prosail-dry.csv"));
 }
 
+/// Planck's spectral radiance B_λ (W m⁻² sr⁻¹ µm⁻¹) at `um` (µm) and `t` (K), written here.
+fn planck(um: f64, t: f64) -> f64 {
+    let (h, c, k) = (6.626_070_15e-34, 299_792_458.0, 1.380_649e-23);
+    let l = um * 1e-6;
+    2.0 * h * c * c / (l.powi(5) * ((h * c / (l * k * t)).exp() - 1.0)) * 1e-6
+}
+
+/// ∫ r B_λ dλ / ∫ r dλ by the midpoint rule on a 0.05 nm grid over the response's table.
+fn srf_planck(r: &[(f64, f64)], t: f64) -> f64 {
+    let (a, b) = (r[0].0, r[r.len() - 1].0);
+    let h = 0.05;
+    let n = ((b - a) / h).round() as usize;
+    let (mut num, mut den) = (0.0, 0.0);
+    for i in 0..n {
+        let x = a + (i as f64 + 0.5) * h;
+        let w = lerp(r, x);
+        num += w * planck(x / 1000.0, t);
+        den += w;
+    }
+    num / den
+}
+
+/// The temperature whose [`srf_planck`] is `l`, by bisection.
+fn srf_bt(r: &[(f64, f64)], l: f64) -> f64 {
+    let (mut lo, mut hi) = (150.0, 450.0);
+    for _ in 0..45 {
+        let mid = 0.5 * (lo + hi);
+        if srf_planck(r, mid) < l {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+fn tirs_yaml(sky: &str, temperature: &str) -> String {
+    format!(
+        "scene: {{extent: [[0, 1], [0, 1]], ground: {{material: soil}}}}\n\
+         materials:\n  soil: {{optics: {{emissivity: 0.7}}, temperature: {temperature}}}\n\
+         bands: {{sensor: landsat-8-tirs, thermal: {sky}}}\n\
+         illumination: {{sun: {{zenith: 30}}}}\n\
+         sensors: {{nadir: {{orthographic: {{zenith: 0, resolution: 0.5}}, spp: 4}}}}\n"
+    )
+}
+
+/// Runs `yaml` on the CPU and returns the summary's (band, BT, stderr) rows.
+fn bt_rows(yaml: &str) -> Vec<(String, f64, f64)> {
+    let dir = tempfile::tempdir().unwrap();
+    let exp = sylva_exp::load(&write_exp(dir.path(), yaml)).unwrap_or_else(|e| panic!("{e}"));
+    let opts = RunOptions {
+        output: Some(dir.path().join("out")),
+        spp: None,
+        progress: &NoProgress,
+        info: RunInfo::default(),
+    };
+    let mut cpu = sylva_cpu::CpuRenderer::new(Some(2));
+    let report = sylva_exp::run::run(&exp, &mut cpu, &opts).unwrap();
+    report
+        .outputs
+        .summary
+        .iter()
+        .map(|r| (r.band.clone(), r.value, r.stderr))
+        .collect()
+}
+
+#[test]
+fn an_isothermal_scene_through_a_tirs_response_has_bt_equal_to_its_temperature() {
+    // Ground and sky at 300 K: ε L(300) + (1 − ε) L_sky(300) = L(300) whatever the weighting,
+    // so BT = 300 K exactly (to f32 rounding) only if emission, sky and inversion all use the
+    // same response-weighted Planck radiance.
+    let rows = bt_rows(&tirs_yaml("{sky_temperature: 300}", "300"));
+    assert_eq!(rows.len(), 2);
+    for (band, bt, se) in rows {
+        assert!((bt - 300.0).abs() < 1e-4, "{band}: BT {bt} ± {se}");
+    }
+}
+
+#[test]
+fn a_thermal_band_through_a_tirs_response_matches_an_independent_integration() {
+    // Ground ε = 0.7 at 310 K under a 250 K sky: L = ε L_r(310) + (1 − ε) L_r(250), with L_r
+    // the response-weighted band radiance integrated here, and BT its inverse.
+    let rows = bt_rows(&tirs_yaml("{sky_temperature: 250}", "310"));
+    for (band, bt, se) in rows {
+        let r = srf_band("landsat-8-tirs", &band);
+        let l = 0.7 * srf_planck(&r, 310.0) + 0.3 * srf_planck(&r, 250.0);
+        let want = srf_bt(&r, l);
+        assert!(
+            (bt - want).abs() <= 1e-4 + 3.0 * se,
+            "{band}: BT {bt} ± {se} vs {want}"
+        );
+        // The response matters: a box over the table's range gives another temperature
+        // (by 0.07 K in B10), far outside the tolerance.
+        let boxed = [(r[0].0, 1.0), (r[r.len() - 1].0, 1.0)];
+        let lb = 0.7 * srf_planck(&boxed, 310.0) + 0.3 * srf_planck(&boxed, 250.0);
+        let box_bt = srf_bt(&boxed, lb);
+        assert!(
+            (box_bt - want).abs() > 0.03,
+            "{band}: box {box_bt} vs {want}"
+        );
+        eprintln!("{band}: BT {bt} ± {se}, independent {want}, box {box_bt}");
+    }
+}
+
+#[test]
+fn a_sky_radiance_is_inverted_through_the_band_response() {
+    // `sky_radiance` of a tabulated thermal band (here an `srf:` file) is that band's
+    // response-weighted radiance: L_r(260 K) gives a 260 K sky.
+    let r: Vec<(f64, f64)> = vec![
+        (10_000.0, 0.0),
+        (10_500.0, 1.0),
+        (11_000.0, 0.5),
+        (12_000.0, 0.0),
+    ];
+    let l = srf_planck(&r, 260.0);
+    let dir = tempfile::tempdir().unwrap();
+    let csv: String = std::iter::once("wavelength_nm,value".to_string())
+        .chain(r.iter().map(|(w, v)| format!("{w},{v}")))
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(dir.path().join("t.csv"), csv).unwrap();
+    let yaml = format!(
+        "scene: {{extent: [[0, 1], [0, 1]], ground: {{material: soil}}}}\n\
+         materials:\n  soil: {{optics: {{emissivity: 1}}, temperature: 300}}\n\
+         bands: {{t: {{srf: t.csv, thermal: {{sky_radiance: {l}}}}}}}\n\
+         illumination: {{sun: {{zenith: 30}}}}\n\
+         sensors: {{nadir: {{orthographic: {{zenith: 0, resolution: 0.5}}, spp: 1}}}}\n"
+    );
+    let exp = sylva_exp::load(&write_exp(dir.path(), &yaml)).unwrap_or_else(|e| panic!("{e}"));
+    let band = &exp.bands[0];
+    assert!(band.srf.is_some(), "the band keeps its table");
+    assert_eq!(band.range_um, Some([10.0, 12.0]));
+    match band.kind {
+        sylva_render::BandKind::Thermal { sky_temperature_k } => {
+            assert!(
+                (sky_temperature_k - 260.0).abs() < 1e-6,
+                "{sky_temperature_k}"
+            )
+        }
+        _ => panic!("a thermal band"),
+    }
+}
+
 #[test]
 fn prospect_leaves_are_band_averaged_like_any_spectrum() {
     let dir = tempfile::tempdir().unwrap();
@@ -280,7 +423,7 @@ fn bad_spectral_inputs_name_file_line_and_key() {
         e.contains("materials.soil.optics.reflectance.value[0]"),
         "{e}"
     );
-    // An unknown sensor, with a suggestion; one not bundled, with the reason.
+    // An unknown sensor, with a suggestion.
     let e = errors(
         &one_band(
             "{reflectance: 0.1}",
@@ -294,6 +437,7 @@ fn bad_spectral_inputs_name_file_line_and_key() {
         ),
         "{e}"
     );
+    // A thermal sensor with a direct fraction, a reflective one with a sky, neither, both.
     let e = errors(
         &one_band(
             "{reflectance: 0.1}",
@@ -301,7 +445,48 @@ fn bad_spectral_inputs_name_file_line_and_key() {
         ),
         &[],
     );
-    assert!(e.contains("not bundled"), "{e}");
+    assert!(
+        e.contains("bands.direct_fraction: the bands of `landsat-8-tirs` are thermal"),
+        "{e}"
+    );
+    let e = errors(
+        &one_band(
+            "{reflectance: 0.1}",
+            "{sensor: landsat-9-oli, thermal: {sky_temperature: 250}}",
+        ),
+        &[],
+    );
+    assert!(
+        e.contains("bands.thermal: the bands of `landsat-9-oli` are reflective"),
+        "{e}"
+    );
+    let e = errors(
+        &one_band("{reflectance: 0.1}", "{sensor: landsat-9-tirs}"),
+        &[],
+    );
+    assert!(
+        e.contains("missing field `thermal`: the bands of `landsat-9-tirs` are thermal"),
+        "{e}"
+    );
+    let e = errors(
+        &one_band(
+            "{reflectance: 0.1}",
+            "{srf: r.csv, direct_fraction: 0.8, thermal: {sky_temperature: 250}}",
+        ),
+        &[(
+            "r.csv",
+            "band,wavelength_nm,response\nT1,10000,1\nT1,11000,1\n",
+        )],
+    );
+    assert!(e.contains("bands.thermal: give `direct_fraction`"), "{e}");
+    let e = errors(
+        &one_band("{reflectance: 0.1}", "{thermal: {sky_temperature: 250}}"),
+        &[],
+    );
+    assert!(
+        e.contains("bands.thermal: `thermal` belongs to a sensor block"),
+        "{e}"
+    );
     // An unknown band name.
     let e = errors(
         &one_band(

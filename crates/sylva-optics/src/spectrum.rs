@@ -340,7 +340,9 @@ impl Response {
 
     /// The response-weighted mean of `f(λ_µm)`: ∫ r f dλ / ∫ r dλ. A box band gives exactly
     /// [`crate::thermal::band_radiance`]'s quadrature; a table integrates each segment between
-    /// its knots (where r is linear) by 4 × 4-point Gauss–Legendre.
+    /// its knots (where r is linear) by 4-point Gauss–Legendre on pieces of at most 10 nm (one
+    /// piece per segment of a 1 nm table; Planck's relative change over 10 nm of the thermal
+    /// infrared is ~1e-3, so the rule's error is far below 1e-12).
     pub fn mean_of(&self, f: impl Fn(f64) -> f64) -> f64 {
         match self {
             Response::Box { range_um } => crate::thermal::band_mean_of(*range_um, f),
@@ -349,7 +351,7 @@ impl Response {
                 let (mut num, mut den) = (0.0, 0.0);
                 for k in knots.windows(2) {
                     let (a, b) = (k[0], k[1]);
-                    let n = 4;
+                    let n = ((b - a) / 10.0).ceil().max(1.0) as usize;
                     let h = (b - a) / n as f64;
                     for i in 0..n {
                         let mid = a + (i as f64 + 0.5) * h;

@@ -93,8 +93,13 @@ pub fn band_temperature_exact(range_um: [f64; 2], radiance: f64) -> f64 {
 /// Brightness temperature by the band-centre approximation the peer models use: Planck inverted
 /// in closed form at λc = (λ1 + λ2)/2. Kept to show its difference from the band integral.
 pub fn band_centre_temperature(range_um: [f64; 2], radiance: f64) -> f64 {
-    let lc = 0.5 * (range_um[0] + range_um[1]);
-    let l = lc * 1e-6;
+    centre_temperature(0.5 * (range_um[0] + range_um[1]), radiance)
+}
+
+/// Planck's B_λ inverted in closed form at the single wavelength `centre_um` (µm): the
+/// temperature whose B_λ(λc, T) is `radiance`.
+pub fn centre_temperature(centre_um: f64, radiance: f64) -> f64 {
+    let l = centre_um * 1e-6;
     C2 / (l * (1.0 + C1 * 1e-6 / (l.powi(5) * radiance)).ln())
 }
 
@@ -144,6 +149,21 @@ impl PlanckTable {
     /// The band's response.
     pub fn response(&self) -> &Response {
         &self.response
+    }
+
+    /// The band's centre (µm) for the band-centre approximation: (λ1 + λ2)/2 of a box, the
+    /// response-weighted mean wavelength ∫ r λ dλ / ∫ r dλ of a table.
+    pub fn centre_um(&self) -> f64 {
+        match &self.response {
+            Response::Box { range_um } => 0.5 * (range_um[0] + range_um[1]),
+            r => r.mean_of(|l| l),
+        }
+    }
+
+    /// The band-centre brightness temperature of `radiance` ([`centre_temperature`] at
+    /// [`PlanckTable::centre_um`]); for a box band exactly [`band_centre_temperature`].
+    pub fn centre_temperature(&self, radiance: f64) -> f64 {
+        centre_temperature(self.centre_um(), radiance)
     }
 
     /// Band radiance at `t_k` (exact integral; cheap enough for per-material constants).
@@ -322,6 +342,35 @@ mod tests {
         assert!((back - t).abs() < 1e-6, "{back}");
         assert!(
             (table.radiance_dt(t) / response_radiance_dt(table.response(), t) - 1.0).abs() < 1e-4
+        );
+    }
+
+    #[test]
+    fn a_bundled_tirs_response_round_trips_and_has_its_own_centre() {
+        // Landsat 8 TIRS B10 at 1 nm (5001 samples): the table inverts its own radiance, its
+        // derivative matches the integral, and the band centre is the response's, not the
+        // 9–14 µm table's midpoint.
+        let (_, s) = &crate::srf::sensor("landsat-8-tirs").unwrap()[0];
+        let table = PlanckTable::for_response(Response::Table(s.clone()));
+        let mut t = 200.0;
+        while t <= 400.0 {
+            let back = table.temperature(table.radiance(t));
+            assert!((back - t).abs() < 1e-6, "{t} -> {back}");
+            let exact = response_radiance_dt(table.response(), t);
+            assert!((table.radiance_dt(t) / exact - 1.0).abs() < 1e-4, "{t}");
+            t += 7.3;
+        }
+        assert_eq!(table.range_um(), [9.0, 14.0]);
+        let c = table.centre_um();
+        assert!((c - 10.9).abs() < 0.1, "{c}");
+        let l = table.radiance(300.0);
+        assert!((table.centre_temperature(l) - centre_temperature(c, l)).abs() < 1e-12);
+        // A box's centre is its midpoint, as before.
+        let b = PlanckTable::new([8.0, 14.0]);
+        assert_eq!(b.centre_um(), 11.0);
+        assert_eq!(
+            b.centre_temperature(l),
+            band_centre_temperature([8.0, 14.0], l)
         );
     }
 

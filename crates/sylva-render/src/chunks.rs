@@ -112,6 +112,7 @@ mod tests {
                 .map(|i| Band {
                     name: format!("b{i}"),
                     range_um: Some([0.4 + 0.01 * i as f64, 0.41 + 0.01 * i as f64]),
+                    srf: None,
                     kind: BandKind::Reflective {
                         direct_fraction: 0.8,
                     },

@@ -13,6 +13,7 @@ mod chunks;
 mod error;
 mod image;
 mod pass;
+mod planck;
 pub mod rounds;
 mod spec;
 
@@ -20,6 +21,7 @@ pub use chunks::render_bands;
 pub use error::{Error, Result, SensorField};
 pub use image::{BandImage, Render, Timing, ViewImage, TOP_LEVEL_STAGES};
 pub use pass::{Pass, PassCamera, PassMaterial, PassView};
+pub use planck::planck_table;
 pub use spec::{Band, BandKind, RenderSpec, Sensor, SensorKind, StderrTarget, Sun, Surround, View};
 
 /// Receives progress of a long render; implementations must be cheap and thread-safe.

@@ -6,7 +6,7 @@ use glam::Vec3;
 use sylva_optics::boundary::Prism;
 use sylva_optics::sensor::{Fisheye, OrthoGrid, Pinhole};
 use sylva_optics::surface::Optics;
-use sylva_optics::thermal::band_radiance;
+use sylva_optics::thermal::PlanckTable;
 use sylva_optics::{frame, illumination, rng, Bands, MAX_BANDS};
 use sylva_scene::{Boundary, Scene};
 
@@ -18,7 +18,8 @@ pub const MAX_VIEW_PIXELS: u64 = 100_000_000;
 pub struct PassMaterial {
     /// ρ, τ per band of the pass.
     pub optics: Bands<Optics>,
-    /// ε_b · L_b(T_sunlit) per band (0 in reflective bands).
+    /// ε_b · L_b(T_sunlit) per band (0 in reflective bands); L_b is the band's
+    /// response-weighted Planck radiance ([`crate::Band::planck_table`]).
     pub emission_sunlit: Bands<f32>,
     /// ε_b · L_b(T_shaded) per band (0 in reflective bands).
     pub emission_shaded: Bands<f32>,
@@ -139,6 +140,8 @@ impl Pass {
         let mut sun_irradiance = [0.0f32; MAX_BANDS];
         let mut direct_fraction = [0.0f32; MAX_BANDS];
         let mut sky_radiance = [0.0f32; MAX_BANDS];
+        // The response-weighted Planck table of each thermal band: its sky and emission.
+        let mut planck: Vec<Option<PlanckTable>> = vec![None; n];
         for (b, band) in spec.bands.iter().enumerate() {
             match band.kind {
                 BandKind::Reflective { direct_fraction: f } => {
@@ -147,11 +150,15 @@ impl Pass {
                     sky_radiance[b] = illumination::sky_radiance(f as f32);
                 }
                 BandKind::Thermal { sky_temperature_k } => {
-                    let range = band.range_um.ok_or_else(|| {
-                        Error::Spec(format!("thermal band `{}` needs range_um", band.name))
+                    let table = band.planck_table().ok_or_else(|| {
+                        Error::Spec(format!(
+                            "thermal band `{}` needs range_um or a tabulated response",
+                            band.name
+                        ))
                     })?;
                     thermal[b] = true;
-                    sky_radiance[b] = band_radiance(range, sky_temperature_k) as f32;
+                    sky_radiance[b] = table.radiance(sky_temperature_k) as f32;
+                    planck[b] = Some(table);
                 }
             }
         }
@@ -171,17 +178,16 @@ impl Pass {
                     ))
                 })?;
                 pm.optics[b] = o;
-                if thermal[b] {
+                if let Some(table) = &planck[b] {
                     let t = m.temperature.ok_or_else(|| {
                         Error::Spec(format!(
                             "material `{}` needs a temperature for thermal band `{}`",
                             m.name, band.name
                         ))
                     })?;
-                    let range = band.range_um.expect("checked above");
                     let e = o.emissivity() as f64;
-                    pm.emission_sunlit[b] = (e * band_radiance(range, t.sunlit_k)) as f32;
-                    pm.emission_shaded[b] = (e * band_radiance(range, t.shaded_k)) as f32;
+                    pm.emission_sunlit[b] = (e * table.radiance(t.sunlit_k)) as f32;
+                    pm.emission_shaded[b] = (e * table.radiance(t.shaded_k)) as f32;
                 }
             }
             materials.push(pm);
@@ -555,6 +561,7 @@ mod tests {
             bands: vec![Band {
                 name: "red".into(),
                 range_um: None,
+                srf: None,
                 kind: BandKind::Reflective {
                     direct_fraction: 1.0,
                 },

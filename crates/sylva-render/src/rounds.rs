@@ -13,18 +13,10 @@ use sylva_optics::thermal::PlanckTable;
 /// The Planck table of each thermal band of the pass (`None` for reflective bands): what
 /// [`achieved_error_in`] needs to express errors in kelvin.
 pub fn thermal_tables(pass: &Pass) -> Vec<Option<PlanckTable>> {
-    (0..pass.n_bands)
-        .map(|b| {
-            if pass.thermal[b] {
-                pass.range_um
-                    .get(b)
-                    .copied()
-                    .flatten()
-                    .map(PlanckTable::new)
-            } else {
-                None
-            }
-        })
+    pass.spec
+        .bands
+        .iter()
+        .map(crate::Band::planck_table)
         .collect()
 }
 

@@ -1,5 +1,8 @@
 //! What to render: bands, sun, sensors, sampling and depth settings.
 
+use sylva_optics::spectrum::{Response, Spectrum};
+use sylva_optics::thermal::PlanckTable;
+
 /// What kind of band this is.
 #[derive(Clone, Debug, PartialEq)]
 pub enum BandKind {
@@ -20,10 +23,35 @@ pub enum BandKind {
 pub struct Band {
     /// Name used in materials and outputs (`red`, `nir`, `tir`).
     pub name: String,
-    /// Wavelength range [λ1, λ2] (µm); required for thermal bands.
+    /// Wavelength range [λ1, λ2] (µm); a thermal band needs it or `srf`. With `srf`, the
+    /// response's support.
     pub range_um: Option<[f64; 2]>,
+    /// The band's tabulated spectral response (a sensor's band or an `srf:` file), if it has
+    /// one; without it a band with a range is a box over it.
+    pub srf: Option<Spectrum>,
     /// Reflective or thermal.
     pub kind: BandKind,
+}
+
+impl Band {
+    /// The band's spectral response: its table, else the box over `range_um`; `None` without
+    /// either.
+    pub fn response(&self) -> Option<Response> {
+        match (&self.srf, self.range_um) {
+            (Some(s), _) => Some(Response::Table(s.clone())),
+            (None, Some(range_um)) => Some(Response::Box { range_um }),
+            (None, None) => None,
+        }
+    }
+
+    /// The Planck table of a thermal band, weighted by its response ([`crate::planck_table`]);
+    /// `None` for a reflective band or a thermal one without a response.
+    pub fn planck_table(&self) -> Option<PlanckTable> {
+        match self.kind {
+            BandKind::Thermal { .. } => self.response().map(|r| crate::planck_table(&r)),
+            BandKind::Reflective { .. } => None,
+        }
+    }
 }
 
 /// The sun's position (degrees).

@@ -122,6 +122,7 @@ fn main() {
                 .map(|(name, f)| Band {
                     name: name.to_string(),
                     range_um: None,
+                    srf: None,
                     kind: BandKind::Reflective { direct_fraction: f },
                 })
                 .collect(),

@@ -138,6 +138,7 @@ fn thermal_flat_ground_emits_and_reflects_the_sky() {
     let tir = Band {
         name: "tir".into(),
         range_um: Some(range),
+        srf: None,
         kind: BandKind::Thermal {
             sky_temperature_k: 240.0,
         },
@@ -150,6 +151,58 @@ fn thermal_flat_ground_emits_and_reflects_the_sky() {
     let want = eps * l(305.0) + (1.0 - eps) * l(240.0);
     let got = out.views[0].bands[0].image_mean();
     assert_within(got, want, 1e-5 * want, "thermal ground");
+}
+
+/// Flat ground in Landsat 9 TIRS-2 B10, a tabulated response: on lavapipe and on the CPU,
+/// L = ε L_r(T_sunlit) + (1 − ε) L_r(T_sky) with L_r the response-weighted band radiance, which
+/// differs from the box over the response's support by far more than the tolerance.
+#[test]
+fn thermal_ground_through_a_tabulated_response_agrees_with_the_cpu() {
+    use sylva_optics::spectrum::Response;
+    use sylva_optics::thermal::response_radiance;
+    let Some(mut r) = renderer() else { return };
+    let (_, srf) = &sylva_optics::srf::sensor("landsat-9-tirs").expect("bundled")[0];
+    let response = Response::Table(srf.clone());
+    let eps = 0.9f64;
+    let m = material(
+        "soil",
+        &[("B10", (1.0 - eps) as f32, 0.0)],
+        Some((305.0, 290.0)),
+    );
+    let scene = ground_scene(Boundary::Periodic, m);
+    let b10 = Band {
+        name: "B10".into(),
+        range_um: Some(response.support_um()),
+        srf: Some(srf.clone()),
+        kind: BandKind::Thermal {
+            sky_temperature_k: 240.0,
+        },
+    };
+    let spec = spec(vec![b10], (40.0, 90.0), ortho_sensor(2.0, 10.0, 45.0, 4), 3);
+    let l = |t: f64| response_radiance(&response, t);
+    let want = eps * l(305.0) + (1.0 - eps) * l(240.0);
+    let boxed = Response::Box {
+        range_um: response.support_um(),
+    };
+    let lb = |t: f64| response_radiance(&boxed, t);
+    let want_box = eps * lb(305.0) + (1.0 - eps) * lb(240.0);
+    assert!((want_box / want - 1.0).abs() > 1e-3, "{want_box} vs {want}");
+    let vk = r
+        .resolve_and_render(&scene, &spec, &NoProgress)
+        .expect("render");
+    let mut cpu = sylva_cpu::CpuRenderer::new(Some(2));
+    let cpu_out = cpu
+        .resolve_and_render(&scene, &spec, &NoProgress)
+        .expect("cpu render");
+    let got_vk = vk.views[0].bands[0].image_mean();
+    let got_cpu = cpu_out.views[0].bands[0].image_mean();
+    assert_within(got_vk, want, 1e-5 * want, "lavapipe");
+    assert_within(got_cpu, want, 1e-5 * want, "cpu");
+    let se = (got_vk.1.powi(2) + got_cpu.1.powi(2)).sqrt();
+    assert!(
+        (got_vk.0 - got_cpu.0).abs() <= 3.0 * se + 1e-5 * want,
+        "lavapipe {got_vk:?} vs cpu {got_cpu:?}"
+    );
 }
 
 /// A black roof strip at z = 5 over x ∈ [0, 3] with the sun from the east at 45°: its shadow
@@ -182,6 +235,7 @@ fn thermal_shadow_selects_the_shaded_temperature_through_the_boundary() {
     let tir = Band {
         name: "tir".into(),
         range_um: Some(range),
+        srf: None,
         kind: BandKind::Thermal {
             sky_temperature_k: 250.0,
         },

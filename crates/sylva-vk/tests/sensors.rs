@@ -578,6 +578,7 @@ fn brf_sensor_thermal_band_matches_orthographic_means_and_the_cpu() {
             sylva_render::Band {
                 name: "tir".into(),
                 range_um: Some([8.0, 14.0]),
+                srf: None,
                 kind: sylva_render::BandKind::Thermal {
                     sky_temperature_k: 260.0,
                 },

@@ -45,6 +45,7 @@ pub fn reflective(name: &str, direct_fraction: f64) -> Band {
     Band {
         name: name.into(),
         range_um: None,
+        srf: None,
         kind: BandKind::Reflective { direct_fraction },
     }
 }
@@ -54,6 +55,7 @@ pub fn thermal(name: &str, range_um: [f64; 2], sky_k: f64) -> Band {
     Band {
         name: name.into(),
         range_um: Some(range_um),
+        srf: None,
         kind: BandKind::Thermal {
             sky_temperature_k: sky_k,
         },

@@ -1,9 +1,9 @@
 //! Validation of the bands (reflective and thermal) and the materials' optics and temperatures.
 
-use crate::schema::{BandDef, ExperimentFile, MaterialDef, OpticsDef};
+use crate::schema::{ExperimentFile, MaterialDef, OpticsDef};
 use crate::suggest;
+use sylva_optics::spectrum::Response;
 use sylva_optics::surface::Optics;
-use sylva_optics::thermal::PlanckTable;
 use sylva_render::{Band, BandKind};
 use sylva_scene::{Material, Temperature};
 
@@ -29,14 +29,21 @@ impl Validator<'_> {
                     format!("band name `{name}` may use only letters, digits, `_` and `-`"),
                 );
             }
-            let b = self.band(&key, name, def);
+            let b = self.band(&key, eb);
             centre.push(def.thermal.is_some_and(|t| t.band_centre));
             bands.push(b);
         }
         (bands, centre)
     }
 
-    fn band(&mut self, key: &str, name: &str, def: &BandDef) -> Band {
+    fn band(&mut self, key: &str, eb: &crate::spectral::ExpandedBand) -> Band {
+        let (name, def) = (&eb.name, &eb.def);
+        // A tabulated response (a sensor's band or an `srf:` file) weights the band's Planck
+        // radiance; without one a band with a range is a box.
+        let srf = match &eb.response {
+            Some(Response::Table(s)) => Some(s.clone()),
+            _ => None,
+        };
         let range_ok = match def.range_um {
             Some(r) => {
                 let ok = self.range_pair(&format!("{key}.range_um"), r, "wavelength range");
@@ -64,7 +71,7 @@ impl Validator<'_> {
                 if def.range_um.is_none() {
                     self.err(
                         key,
-                        "missing field `range_um`: a thermal band needs its range",
+                        "missing field `range_um` (or `srf`): a thermal band needs its range",
                     );
                 }
                 let tkey = format!("{key}.thermal");
@@ -82,9 +89,12 @@ impl Validator<'_> {
                         tk
                     }
                     (None, Some(l)) => {
-                        if self.positive(&format!("{tkey}.sky_radiance"), l) && range_ok {
-                            let r = def.range_um.expect("range_ok");
-                            PlanckTable::new(r).temperature(l)
+                        let response = eb.response.as_ref().filter(|_| range_ok);
+                        if let (true, Some(r)) =
+                            (self.positive(&format!("{tkey}.sky_radiance"), l), response)
+                        {
+                            // The band's own (response-weighted) radiance.
+                            sylva_render::planck_table(r).temperature(l)
                         } else {
                             f64::NAN
                         }
@@ -114,6 +124,7 @@ impl Validator<'_> {
         Band {
             name: name.to_string(),
             range_um: def.range_um,
+            srf,
             kind,
         }
     }

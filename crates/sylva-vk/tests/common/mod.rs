@@ -96,6 +96,7 @@ pub fn reflective(name: &str, direct_fraction: f64) -> Band {
     Band {
         name: name.into(),
         range_um: None,
+        srf: None,
         kind: BandKind::Reflective { direct_fraction },
     }
 }
