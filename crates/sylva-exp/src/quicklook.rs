@@ -3,8 +3,10 @@
 //!
 //! Reflective pictures map BRF to 8 bits as `255 · clamp(BRF / 0.5, 0, 1)^(1/2.2)` per channel
 //! ([`REFLECTIVE_WHITE`]), so pictures of different runs compare by eye. Channels: `red`, `green`,
-//! `blue` as true colour when all three bands exist; else `nir`, `red`, `green` (or `red` again)
-//! as colour infrared when `nir` and `red` exist; else the first reflective band in grey.
+//! `blue` as true colour when all three bands exist; else true colour from the bands whose
+//! responses hold 665, 560 and 490 nm ([`RGB_CENTRES_NM`]: a sensor's bands, such as
+//! Sentinel-2's B4, B3, B2); else `nir`, `red`, `green` (or `red` again) as colour infrared when
+//! `nir` and `red` exist; else the first reflective band in grey.
 //! Thermal pictures map brightness temperature linearly onto the viridis colour scale over a
 //! range given by the caller (the sensor's minimum and maximum over all its views), drawn with
 //! its end values under the image. No-data pixels are magenta. Small images are enlarged by an
@@ -21,9 +23,20 @@ pub const NODATA_RGB: [u8; 3] = [255, 0, 255];
 
 const MAX_SIDE: u32 = 4096;
 
+use sylva_optics::spectrum::Response;
+
+/// The wavelengths (nm) shown as red, green and blue when no bands are named so: the centres
+/// of Sentinel-2's B4, B3 and B2.
+pub const RGB_CENTRES_NM: [f64; 3] = [665.0, 560.0, 490.0];
+
 /// Which bands go into the red, green and blue channels of a reflective picture, as indices into
-/// `names` among the `reflective` ones; `None` when no band is reflective.
-pub fn reflective_channels(names: &[&str], reflective: &[bool]) -> Option<[usize; 3]> {
+/// `names` among the `reflective` ones (`responses[b]` is band b's spectral response, if it has
+/// one); `None` when no band is reflective.
+pub fn reflective_channels(
+    names: &[&str],
+    reflective: &[bool],
+    responses: &[Option<Response>],
+) -> Option<[usize; 3]> {
     let find = |n: &str| {
         names
             .iter()
@@ -31,6 +44,29 @@ pub fn reflective_channels(names: &[&str], reflective: &[bool]) -> Option<[usize
             .position(|(m, &r)| r && *m == n)
     };
     if let (Some(r), Some(g), Some(b)) = (find("red"), find("green"), find("blue")) {
+        return Some([r, g, b]);
+    }
+    // By wavelength: for each channel, the reflective band whose response's support holds its
+    // wavelength, the one whose response-weighted centre is nearest (a panchromatic band holds
+    // all three but is nearest to none).
+    let placed: Vec<(usize, [f64; 2], f64)> = responses
+        .iter()
+        .enumerate()
+        .filter(|(b, _)| reflective.get(*b).copied().unwrap_or(false))
+        .filter_map(|(b, r)| {
+            r.as_ref()
+                .map(|r| (b, r.support_nm(), r.mean_of(|l| l) * 1e3))
+        })
+        .collect();
+    let nearest = |target: f64| {
+        placed
+            .iter()
+            .filter(|(_, s, _)| s[0] <= target && target <= s[1])
+            .min_by(|a, b| (a.2 - target).abs().total_cmp(&(b.2 - target).abs()))
+            .map(|p| p.0)
+    };
+    let [r, g, b] = RGB_CENTRES_NM.map(nearest);
+    if let (Some(r), Some(g), Some(b)) = (r, g, b) {
         return Some([r, g, b]);
     }
     if let (Some(n), Some(r)) = (find("nir"), find("red")) {
@@ -287,16 +323,81 @@ mod tests {
 
     #[test]
     fn channel_choice_follows_band_names() {
+        let none = [None, None, None];
         assert_eq!(
-            reflective_channels(&["red", "nir", "tir"], &[true, true, false]),
+            reflective_channels(&["red", "nir", "tir"], &[true, true, false], &none),
             Some([1, 0, 0])
         );
         assert_eq!(
-            reflective_channels(&["blue", "green", "red"], &[true; 3]),
+            reflective_channels(&["blue", "green", "red"], &[true; 3], &none),
             Some([2, 1, 0])
         );
-        assert_eq!(reflective_channels(&["b1"], &[true]), Some([0; 3]));
-        assert_eq!(reflective_channels(&["tir"], &[false]), None);
+        assert_eq!(reflective_channels(&["b1"], &[true], &none), Some([0; 3]));
+        assert_eq!(reflective_channels(&["tir"], &[false], &none), None);
+    }
+
+    /// A bundled sensor's band names and responses.
+    fn sensor_bands(name: &str) -> (Vec<&'static str>, Vec<Option<Response>>) {
+        let bands = sylva_optics::srf::sensor(name).expect("bundled");
+        let names = bands.iter().map(|(n, _)| n.as_str()).collect();
+        let responses = bands
+            .iter()
+            .map(|(_, s)| Some(Response::Table(s.clone())))
+            .collect();
+        (names, responses)
+    }
+
+    fn boxed(nm: [f64; 2]) -> Option<Response> {
+        Some(Response::Box {
+            range_um: [nm[0] / 1e3, nm[1] / 1e3],
+        })
+    }
+
+    #[test]
+    fn sensor_bands_make_true_colour_by_wavelength() {
+        // All 13 Sentinel-2A bands: B4, B3, B2 (indices 3, 2, 1), whatever their names.
+        let (names, responses) = sensor_bands("sentinel-2a-msi");
+        let rgb = reflective_channels(&names, &[true; 13], &responses).unwrap();
+        assert_eq!(rgb.map(|i| names[i]), ["B4", "B3", "B2"]);
+        // Landsat 9 OLI-2 with its panchromatic B8 (503–676 nm holds all three wavelengths):
+        // the nearest centres win, B4, B3, B2.
+        let (names, responses) = sensor_bands("landsat-9-oli");
+        let rgb = reflective_channels(&names, &[true; 9], &responses).unwrap();
+        assert_eq!(rgb.map(|i| names[i]), ["B4", "B3", "B2"]);
+        // Box bands named otherwise, out of order; a thermal band is never a channel.
+        let names = ["g", "tir", "r", "b"];
+        let responses = [
+            boxed([540.0, 580.0]),
+            boxed([600.0, 700.0]),
+            boxed([640.0, 690.0]),
+            boxed([450.0, 520.0]),
+        ];
+        assert_eq!(
+            reflective_channels(&names, &[true, false, true, true], &responses),
+            Some([2, 0, 3])
+        );
+        // A band that misses a wavelength leaves the choice to the names (here grey).
+        let responses = [
+            boxed([540.0, 580.0]),
+            None,
+            boxed([640.0, 690.0]),
+            boxed([400.0, 450.0]),
+        ];
+        assert_eq!(
+            reflective_channels(&names, &[true, false, true, true], &responses),
+            Some([0; 3])
+        );
+        // Names still come first.
+        let names = ["red", "green", "blue"];
+        let swapped = [
+            boxed([450.0, 520.0]),
+            boxed([540.0, 580.0]),
+            boxed([640.0, 690.0]),
+        ];
+        assert_eq!(
+            reflective_channels(&names, &[true; 3], &swapped),
+            Some([0, 1, 2])
+        );
     }
 
     #[test]

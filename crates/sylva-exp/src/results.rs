@@ -580,11 +580,12 @@ impl RunResult {
         let summary = summary_rows(exp, render, &tables)?;
         let names: Vec<&str> = exp.bands.iter().map(|b| b.name.as_str()).collect();
         let reflective: Vec<bool> = tables.iter().map(Option::is_none).collect();
+        let responses: Vec<_> = exp.bands.iter().map(sylva_render::Band::response).collect();
         let ctx = Context {
             exp,
             frame,
             tables: &tables,
-            rgb: quicklook::reflective_channels(&names, &reflective),
+            rgb: quicklook::reflective_channels(&names, &reflective, &responses),
         };
         let mut sensors = Vec::with_capacity(exp.sensors.len());
         let mut sensors_meta = Vec::with_capacity(exp.sensors.len());
