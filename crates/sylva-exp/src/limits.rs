@@ -17,13 +17,46 @@ use sylva_scene::Tile;
 /// (10¹², a day or so of CPU time).
 pub const DEFAULT_MAX_SAMPLES: u64 = 1_000_000_000_000;
 /// Default of `limits.max_work`: samples × the path vertices each costs at least
-/// ([`path_vertices`]) over every sensor of a run, 10¹¹ (a quarter of an hour on a GPU tracing
-/// 10⁸ vertices a second, days on a CPU core).
+/// ([`path_vertices`]) × the band passes ([`band_passes`]) over every sensor of a run, 10¹¹ (a
+/// quarter of an hour on a GPU tracing 10⁸ vertices a second, days on a CPU core).
 pub const DEFAULT_MAX_WORK: u64 = 100_000_000_000;
 /// Default of `limits.max_pixels`: pixels of all views of a run together, which the renderer
-/// holds at once: 2.5·10⁷, about 5 GB (a CPU run of 2 bands peaks at about 200 B a pixel,
-/// measured at 4·10⁶ pixels), so that the default budgets together fit a 16 GiB machine.
+/// holds at once, counted by [`pixel_units`] for more than 2 bands: 2.5·10⁷, about 5 GB (a CPU
+/// run of 2 bands peaks at about 200 B a pixel, measured at 4·10⁶ pixels), so that the default
+/// budgets together fit a 16 GiB machine.
 pub const DEFAULT_MAX_PIXELS: u64 = 25_000_000;
+/// The pixels `max_pixels` counts for `pixels` pixels of a run of `bands` bands: pixels ×
+/// (bands + 4) / 6, bands at least 2, so a 2-band run counts its pixels and every further band
+/// a sixth of a pixel (33 B of the 200: a CPU run's images, output channels and pass
+/// accumulators grow by about 27 B a pixel per band, tests/budgets.rs).
+pub fn pixel_units(pixels: u64, bands: u64) -> u64 {
+    let per = u128::from(bands.max(2)) + 4;
+    u64::try_from(u128::from(pixels) * per / 6).unwrap_or(u64::MAX)
+}
+
+/// The passes a run of `bands` bands makes over the scene: ⌈bands / MAX_BANDS⌉, at least 1
+/// (sylva_render::render_bands); each traces every sample again, so `max_work` counts them.
+pub fn band_passes(bands: u64) -> u64 {
+    bands.div_ceil(sylva_optics::MAX_BANDS as u64).max(1)
+}
+
+/// The factor `× N passes (B bands)` of a work message, empty for one pass.
+fn passes_text(bands: u64) -> String {
+    match band_passes(bands) {
+        1 => String::new(),
+        p => format!(" × {p} passes ({bands} bands)"),
+    }
+}
+
+/// The factor of a pixel message, empty for up to 2 bands.
+fn units_text(bands: u64) -> String {
+    if bands <= 2 {
+        String::new()
+    } else {
+        format!(" × ({bands} + 4)/6 for {bands} bands")
+    }
+}
+
 /// Default of `limits.max_triangles`: triangles of the scene's unique meshes (every variant
 /// and the ground; instancing does not multiply them): 3·10⁷, about 4 GB at `generate` and
 /// 7.5 GB in a CPU run (135 and 250 B a triangle, measured at 10⁶ leaf triangles).
@@ -194,10 +227,15 @@ impl Experiment {
         }
         let what = format!("samples of all sensors at --spp {spp}");
         let pv = path_vertices(self.min_depth, self.max_depth);
-        let work = format!("work (samples of all sensors at --spp {spp} × {pv} path vertices)");
+        let bands = self.bands.len() as u64;
+        let work = format!(
+            "work (samples of all sensors at --spp {spp} × {pv} path vertices{})",
+            passes_text(bands)
+        );
+        let cost = total.saturating_mul(pv).saturating_mul(band_passes(bands));
         match limits
             .exceeded("max_samples", &what, total)
-            .or_else(|| limits.exceeded("max_work", &work, total.saturating_mul(pv)))
+            .or_else(|| limits.exceeded("max_work", &work, cost))
         {
             None => Ok(()),
             Some(m) => Err(crate::Error::Invalid(crate::Diagnostics(vec![
@@ -237,9 +275,10 @@ fn view_pixels(kind: &SensorKind, tile: &Tile) -> Option<u64> {
     }
 }
 
-/// Checks the `limits:` block itself and every budget that validation can see: samples and
-/// pixels of the sensors, instances of random and explicit placements, and leaf triangles of
-/// leaf clouds and trees (predicted from the leaf count). Reports through `v`.
+/// Checks the `limits:` block itself and every budget that validation can see: samples, work
+/// and pixels of the sensors (work counting the band passes, pixels the bands' images),
+/// instances of random and explicit placements, and leaf triangles of leaf clouds and trees
+/// (predicted from the leaf count). Reports through `v`.
 pub(crate) fn check(
     v: &mut Validator<'_>,
     def: Option<&LimitsDef>,
@@ -247,7 +286,10 @@ pub(crate) fn check(
     objects: &[Object],
     sensors: &[Sensor],
     path_vertices: u64,
+    bands: u64,
 ) {
+    let passes = band_passes(bands);
+    let (ptext, wtext) = (passes_text(bands), units_text(bands));
     if let Some(d) = def {
         let mut probe = Limits::default();
         let names = [
@@ -295,7 +337,8 @@ pub(crate) fn check(
         all_samples = all_samples.saturating_add(samples);
         let key = format!("sensors.{}", s.name);
         let shape = format!("{views} view(s) × {per_view} pixels");
-        if let Some(m) = limits.exceeded("max_pixels", &format!("pixels ({shape})"), pixels) {
+        let held = pixel_units(pixels, bands);
+        if let Some(m) = limits.exceeded("max_pixels", &format!("pixels ({shape}{wtext})"), held) {
             v.err(&key, m);
             reported = true;
         }
@@ -304,8 +347,8 @@ pub(crate) fn check(
             v.err(&key, m);
             reported = true;
         } else {
-            let what = format!("work ({shape} × {spp} spp × {path_vertices} path vertices)");
-            let work = samples.saturating_mul(path_vertices);
+            let what = format!("work ({shape} × {spp} spp × {path_vertices} path vertices{ptext})");
+            let work = samples.saturating_mul(path_vertices).saturating_mul(passes);
             if let Some(m) = limits.exceeded("max_work", &what, work) {
                 v.err(&key, m);
                 reported = true;
@@ -313,14 +356,19 @@ pub(crate) fn check(
         }
     }
     if !reported {
-        if let Some(m) = limits.exceeded("max_pixels", "pixels of all sensors", all_pixels) {
+        let what = format!("pixels of all sensors{wtext}");
+        let held = pixel_units(all_pixels, bands);
+        if let Some(m) = limits.exceeded("max_pixels", &what, held) {
             v.err("sensors", m);
         }
         if let Some(m) = limits.exceeded("max_samples", "samples of all sensors", all_samples) {
             v.err("sensors", m);
         } else {
-            let what = format!("work (samples of all sensors × {path_vertices} path vertices)");
-            let work = all_samples.saturating_mul(path_vertices);
+            let what =
+                format!("work (samples of all sensors × {path_vertices} path vertices{ptext})");
+            let work = all_samples
+                .saturating_mul(path_vertices)
+                .saturating_mul(passes);
             if let Some(m) = limits.exceeded("max_work", &what, work) {
                 v.err("sensors", m);
             }

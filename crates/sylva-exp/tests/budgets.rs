@@ -193,3 +193,117 @@ limits: {max_triangles: 100000}
     );
     assert!(peak < 64 * MIB, "building took {peak} bytes");
 }
+
+/// An experiment of `bands` box bands (0.40–0.41 µm, 0.41–0.42 µm, ...) over flat ground, one
+/// orthographic view of `side` × `side` pixels at `spp`.
+fn band_experiment(bands: usize, side: u32, spp: u32, limits: &str) -> String {
+    let mut b = String::new();
+    for i in 0..bands {
+        let lo = 0.4 + 0.01 * i as f64;
+        b.push_str(&format!(
+            "  b{i}: {{range_um: [{lo:.2}, {:.2}], direct_fraction: 0.8}}\n",
+            lo + 0.01
+        ));
+    }
+    format!(
+        "scene:
+  extent: [[0, {side}], [0, {side}]]
+  boundary: periodic
+  ground: {{material: soil}}
+materials:
+  soil: {{optics: {{reflectance: 0.1}}}}
+bands:
+{b}illumination:
+  sun: {{zenith: 30, azimuth: 0}}
+sensors:
+  s:
+    orthographic: {{zenith: 0, azimuth: 0, resolution: 1}}
+    spp: {spp}
+{limits}
+"
+    )
+}
+
+/// The peak heap (bytes) of a whole CPU run of `yaml`, outputs included.
+fn run_peak(yaml: &str) -> usize {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let exp = sylva_exp::from_str(yaml, &dir.path().join("e.yaml")).expect("valid");
+    let opts = sylva_exp::RunOptions {
+        output: Some(dir.path().join("out")),
+        spp: None,
+        progress: &sylva_render::NoProgress,
+        info: sylva_exp::RunInfo::default(),
+    };
+    let mut cpu = sylva_cpu::CpuRenderer::new(Some(1));
+    let (r, peak) = peak_of(|| sylva_exp::run::run(&exp, &mut cpu, &opts).map(|_| ()));
+    r.expect("runs");
+    peak
+}
+
+#[test]
+fn a_runs_memory_grows_with_its_bands_as_the_pixel_budget_counts_them() {
+    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    // 200 × 200 pixels; the scene is one ground quad, so what grows with the bands is the
+    // images, output channels and pass accumulators.
+    let side = 200u64;
+    let pixels = side * side;
+    let peak = |bands: usize| {
+        let p = run_peak(&band_experiment(bands, side as u32, 1, "")) as u64;
+        eprintln!("{bands} bands: {p} bytes at peak, {} B a pixel", p / pixels);
+        p
+    };
+    let two = peak(2);
+    for bands in [8u64, 24] {
+        let extra = peak(bands as usize).saturating_sub(two);
+        // The budget's model: 200 B a pixel at 2 bands, and each further band a sixth of that.
+        let counted = (sylva_exp::limits::pixel_units(pixels, bands) - pixels) * 200;
+        assert!(
+            extra <= counted,
+            "{bands} bands: {extra} bytes more than 2 bands, the budget counts {counted}"
+        );
+        // And memory does grow with the bands (by at least 10 B a pixel and band), so a
+        // budget that did not count them would let a many-band run past it.
+        assert!(
+            extra >= pixels * 10 * (bands - 2),
+            "{bands} bands: only {extra} bytes more"
+        );
+    }
+}
+
+#[test]
+fn work_and_pixel_budgets_count_the_bands() {
+    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    // 100 × 100 pixels at 10 spp: 10⁵ samples × 4 path vertices = 4·10⁵ per pass. 211 bands
+    // take 27 passes (1.08·10⁷) and count as 10⁴ × 215/6 = 358333 pixels.
+    let limits = "limits: {max_work: 1e7, max_pixels: 3e5}";
+    for bands in [1usize, 2, 8] {
+        let yaml = band_experiment(bands, 100, 10, limits);
+        sylva_exp::from_str(&yaml, Path::new("/nowhere/e.yaml"))
+            .unwrap_or_else(|e| panic!("{bands} bands: {e}"));
+    }
+    let yaml = band_experiment(211, 100, 10, limits);
+    let (e, peak) = peak_of(|| err_text(sylva_exp::from_str(&yaml, Path::new("/nowhere/e.yaml"))));
+    assert!(
+        e.contains(
+            "sensors.s: pixels (1 view(s) × 10000 pixels × (211 + 4)/6 for 211 bands) = 358333 \
+             exceeds the limit max_pixels = 300000"
+        ),
+        "{e}"
+    );
+    assert!(
+        e.contains(
+            "sensors.s: work (1 view(s) × 10000 pixels × 10 spp × 4 path vertices × 27 passes \
+             (211 bands)) = 10800000 exceeds the limit max_work = 10000000"
+        ),
+        "{e}"
+    );
+    // Refused at validation, long before the 211 bands' images (~10⁴ × 211 × 8 B) exist.
+    assert!(peak < 16 * MIB, "validation took {peak} bytes");
+    // 9 bands: 2 passes and 10⁴ × 13/6 = 21666 pixels, each just over these limits.
+    let yaml = band_experiment(9, 100, 10, "limits: {max_work: 7.9e5, max_pixels: 21600}");
+    let e = err_text(sylva_exp::from_str(&yaml, Path::new("/nowhere/e.yaml")));
+    assert!(e.contains("× 2 passes (9 bands)) = 800000"), "{e}");
+    assert!(e.contains("× (9 + 4)/6 for 9 bands) = 21666"), "{e}");
+    let yaml = band_experiment(9, 100, 10, "limits: {max_work: 8e5, max_pixels: 21666}");
+    sylva_exp::from_str(&yaml, Path::new("/nowhere/e.yaml")).unwrap_or_else(|e| panic!("{e}"));
+}

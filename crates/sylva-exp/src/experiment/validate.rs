@@ -447,6 +447,7 @@ impl Validator<'_> {
             &objects,
             &sensors,
             pv,
+            bands.len() as u64,
         );
         if !self.diags.is_empty() {
             // File order: by line, then column.
