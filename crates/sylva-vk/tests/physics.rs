@@ -205,6 +205,91 @@ fn thermal_ground_through_a_tabulated_response_agrees_with_the_cpu() {
     );
 }
 
+/// A thin leaf sheet (ρl, τl, εl at its sunlit temperature) over the whole tile above a shaded
+/// soil (ρs, εs), in Landsat 9 TIRS-2 B11 (a tabulated response), periodic. With L_r the
+/// response-weighted band radiance, the soil's upwelling radiance is
+/// Ls↑ = (εs L_r(Ts) + ρs (εl L_r(Tl) + τl L_sky)) / (1 − ρs ρl) and the sensor sees
+/// εl L_r(Tl) + ρl L_sky + τl Ls↑. The paths are random (ρ and τ split them), so lavapipe and
+/// the CPU are compared with the closed form and with each other by their standard errors.
+#[test]
+fn thermal_sheet_through_a_tabulated_response_matches_the_closed_form_on_both() {
+    use sylva_optics::spectrum::Response;
+    use sylva_optics::thermal::response_radiance;
+    let Some(mut r) = renderer() else { return };
+    let (_, srf) = &sylva_optics::srf::sensor("landsat-9-tirs").expect("bundled")[1];
+    let response = Response::Table(srf.clone());
+    let (rl, tl, rs) = (0.06f64, 0.1f64, 0.2f64);
+    let (el, es) = (1.0 - rl - tl, 1.0 - rs);
+    let mut scene = Scene::new(tile(Boundary::Periodic));
+    // Sunlit soil would be 330 K: it is shaded under the sheet everywhere.
+    let soil = scene.add_material(material(
+        "soil",
+        &[("B11", rs as f32, 0.0)],
+        Some((330.0, 295.0)),
+    ));
+    let leaf = scene.add_material(material(
+        "leaf",
+        &[("B11", rl as f32, tl as f32)],
+        Some((303.0, 280.0)),
+    ));
+    scene.add_flat_ground(0.0, soil);
+    let sheet = Mesh {
+        name: "sheet".into(),
+        positions: vec![
+            glam::Vec3::new(0.0, 0.0, 1.0),
+            glam::Vec3::new(10.0, 0.0, 1.0),
+            glam::Vec3::new(10.0, 10.0, 1.0),
+            glam::Vec3::new(0.0, 10.0, 1.0),
+        ],
+        triangles: vec![[0, 1, 2], [0, 3, 2]],
+        materials: vec![leaf, leaf],
+    };
+    let id = scene.add_mesh(sheet);
+    scene.instances.push(sylva_scene::Instance {
+        mesh: id,
+        transform: glam::Affine3A::IDENTITY,
+    });
+    let b11 = Band {
+        name: "B11".into(),
+        range_um: Some(response.support_um()),
+        srf: Some(srf.clone()),
+        kind: BandKind::Thermal {
+            sky_temperature_k: 230.0,
+        },
+    };
+    let spec = spec(
+        vec![b11],
+        (30.0, 60.0),
+        ortho_sensor(1.25, 15.0, 200.0, 64),
+        13,
+    );
+    let l = |t: f64| response_radiance(&response, t);
+    let (ll, ls, lsky) = (l(303.0), l(295.0), l(230.0));
+    let soil_up = (es * ls + rs * (el * ll + tl * lsky)) / (1.0 - rs * rl);
+    let want = el * ll + rl * lsky + tl * soil_up;
+    let vk = r
+        .resolve_and_render(&scene, &spec, &NoProgress)
+        .expect("render");
+    let mut cpu = sylva_cpu::CpuRenderer::new(Some(2));
+    let cpu_out = cpu
+        .resolve_and_render(&scene, &spec, &NoProgress)
+        .expect("cpu render");
+    let got_vk = vk.views[0].bands[0].image_mean();
+    let got_cpu = cpu_out.views[0].bands[0].image_mean();
+    eprintln!("sheet B11: lavapipe {got_vk:?} cpu {got_cpu:?} want {want}");
+    assert!(
+        got_vk.1 > 0.0 && got_cpu.1 > 0.0,
+        "the sheet makes the estimate random"
+    );
+    assert_within(got_vk, want, 1e-5 * want, "lavapipe");
+    assert_within(got_cpu, want, 1e-5 * want, "cpu");
+    let se = (got_vk.1.powi(2) + got_cpu.1.powi(2)).sqrt();
+    assert!(
+        (got_vk.0 - got_cpu.0).abs() <= 4.0 * se,
+        "lavapipe {got_vk:?} vs cpu {got_cpu:?}"
+    );
+}
+
 /// A black roof strip at z = 5 over x ∈ [0, 3] with the sun from the east at 45°: its shadow
 /// falls on x ∈ [5, 8] after wrapping through the periodic boundary, so black ground (ε = 1)
 /// there emits at its shaded temperature and elsewhere at its sunlit one.
