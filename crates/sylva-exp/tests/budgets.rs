@@ -306,4 +306,16 @@ fn work_and_pixel_budgets_count_the_bands() {
     assert!(e.contains("× (9 + 4)/6 for 9 bands) = 21666"), "{e}");
     let yaml = band_experiment(9, 100, 10, "limits: {max_work: 8e5, max_pixels: 21666}");
     sylva_exp::from_str(&yaml, Path::new("/nowhere/e.yaml")).unwrap_or_else(|e| panic!("{e}"));
+    // A --spp override counts the passes too: 10⁴ pixels × 200 spp × 4 vertices is 8·10⁶ for
+    // 8 bands (one pass), 1.6·10⁷ for 9 (two).
+    let load = |bands| {
+        let yaml = band_experiment(bands, 100, 10, "limits: {max_work: 1e7}");
+        sylva_exp::from_str(&yaml, Path::new("/nowhere/e.yaml")).unwrap_or_else(|e| panic!("{e}"))
+    };
+    load(8).check_spp_override(Some(200)).expect("8 bands fit");
+    let e = err_text(load(9).check_spp_override(Some(200)));
+    assert!(
+        e.contains("--spp: work (samples of all sensors at --spp 200 × 4 path vertices × 2 passes (9 bands)) = 16000000"),
+        "{e}"
+    );
 }
