@@ -17,7 +17,7 @@ use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::time::Instant;
 use sylva_optics::sensor::Fisheye;
-use sylva_optics::thermal::{band_centre_temperature, PlanckTable};
+use sylva_optics::thermal::PlanckTable;
 use sylva_render::rounds::{self, GapRing};
 use sylva_render::{BandImage, Render, Sensor, SensorKind, View, ViewImage};
 use sylva_scene::Crs;
@@ -341,13 +341,12 @@ fn band_result(
                 ),
             ];
             if band_centre {
-                let r = t.range_um();
                 let tc = img
                     .mean
                     .iter()
                     .map(|&m| {
                         if m > 0.0 {
-                            band_centre_temperature(r, m as f64) as f32
+                            t.centre_temperature(m as f64) as f32
                         } else {
                             f32::NAN
                         }
@@ -659,11 +658,12 @@ impl RunResult {
         let summary = summary_rows(exp, render, &tables)?;
         let names: Vec<&str> = exp.bands.iter().map(|b| b.name.as_str()).collect();
         let reflective: Vec<bool> = tables.iter().map(Option::is_none).collect();
+        let responses: Vec<_> = exp.bands.iter().map(sylva_render::Band::response).collect();
         let ctx = Context {
             exp,
             frame,
             tables: &tables,
-            rgb: quicklook::reflective_channels(&names, &reflective),
+            rgb: quicklook::reflective_channels(&names, &reflective, &responses),
         };
         let mut sensors = Vec::with_capacity(exp.sensors.len());
         let mut sensors_meta = Vec::with_capacity(exp.sensors.len());
