@@ -230,9 +230,7 @@ fn run_peak(yaml: &str) -> usize {
     let exp = sylva_exp::from_str(yaml, &dir.path().join("e.yaml")).expect("valid");
     let opts = sylva_exp::RunOptions {
         output: Some(dir.path().join("out")),
-        spp: None,
-        progress: &sylva_render::NoProgress,
-        info: sylva_exp::RunInfo::default(),
+        execute: sylva_exp::ExecuteOptions::new(&sylva_render::NoProgress),
     };
     let mut cpu = sylva_cpu::CpuRenderer::new(Some(1));
     let (r, peak) = peak_of(|| sylva_exp::run::run(&exp, &mut cpu, &opts).map(|_| ()));

@@ -195,9 +195,7 @@ fn bt_rows(yaml: &str) -> Vec<(String, f64, f64)> {
     let exp = sylva_exp::load(&write_exp(dir.path(), yaml)).unwrap_or_else(|e| panic!("{e}"));
     let opts = RunOptions {
         output: Some(dir.path().join("out")),
-        spp: None,
-        progress: &NoProgress,
-        info: RunInfo::default(),
+        execute: ExecuteOptions::new(&NoProgress),
     };
     let mut cpu = sylva_cpu::CpuRenderer::new(Some(2));
     let report = sylva_exp::run::run(&exp, &mut cpu, &opts).unwrap();
