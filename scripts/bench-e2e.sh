@@ -3,7 +3,7 @@
 # warm, with the run.json stages against the process's wall time, then `sylva bench` at 300k
 # and the oasis LUT sweep. Prints one line per run; run it once per binary to compare.
 #
-#   bash scripts/bench-e2e.sh [SYLVA_BINARY] [OUT_DIR] [RUNS]
+#   bash scripts/bench-e2e.sh [SYLVA_BINARY] [OUT_DIR] [RUNS] [LUT_RUNS]
 #
 # Cold = no Sylva pipeline cache and the NVIDIA driver's own shader cache off
 # (__GL_SHADER_DISK_CACHE=0), as on a fresh machine; "sylva cache" = Sylva's cache warm and the
@@ -12,6 +12,7 @@ set -euo pipefail
 S=${1:-target/release/sylva}
 OUT=${2:-out/bench-e2e}
 RUNS=${3:-5}
+LUT_RUNS=${4:-3}
 mkdir -p "$OUT"
 CACHE=$(mktemp -d)
 DRIVER_CACHE=$(mktemp -d)
@@ -52,7 +53,7 @@ for i in $(seq "$RUNS"); do
 done
 "$S" bench --trees 300000 --backend vulkan --output "$OUT/bench-300k.json"
 "$S" bench --trees 300000 --backend vulkan --tir --output "$OUT/bench-300k-tir.json"
-for i in 1 2 3; do
+for i in $(seq "$LUT_RUNS"); do
     t0=$(date +%s.%N)
     SYLVA_CACHE_DIR="$CACHE" "$S" sweep scenes/sweeps/oasis-lut.yaml --backend vulkan -q --no-resume \
         --output "$OUT/oasis-lut" >/dev/null
