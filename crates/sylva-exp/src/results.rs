@@ -247,16 +247,12 @@ fn fisheye_of(kind: &SensorKind) -> Option<(Fisheye, u32)> {
             size,
             rings,
         } => Some((
-            Fisheye {
-                position: glam::Vec3::new(
-                    position[0] as f32,
-                    position[1] as f32,
-                    position[2] as f32,
-                ),
+            Fisheye::with_fov(
+                glam::Vec3::new(position[0] as f32, position[1] as f32, position[2] as f32),
                 looking_up,
-                half_fov: (fov_deg as f32).to_radians() * 0.5,
+                fov_deg,
                 size,
-            },
+            ),
             rings,
         )),
         _ => None,

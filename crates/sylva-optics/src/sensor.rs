@@ -177,6 +177,17 @@ pub struct Fisheye {
 }
 
 impl Fisheye {
+    /// The fisheye at `position` with full field of view `fov_deg` (degrees) and `size` × `size`
+    /// pixels.
+    pub fn with_fov(position: Vec3, looking_up: bool, fov_deg: f64, size: u32) -> Fisheye {
+        Fisheye {
+            position,
+            looking_up,
+            half_fov: (fov_deg as f32).to_radians() * 0.5,
+            size,
+        }
+    }
+
     /// Offset of fractional pixel position (`col` + `u`, `row` + `v`) from the image centre, in
     /// units of the circle's radius: (east-or-west, north).
     fn offset(&self, col: u32, row: u32, u: f32, v: f32) -> (f32, f32) {

@@ -332,12 +332,7 @@ impl Pass {
                     }
                     check_pixels(name, *size, *size)?;
                     let pos = camera_position(scene, name, position)?;
-                    let fish = Fisheye {
-                        position: pos,
-                        looking_up: *looking_up,
-                        half_fov: (*fov_deg as f32).to_radians() * 0.5,
-                        size: *size,
-                    };
+                    let fish = Fisheye::with_fov(pos, *looking_up, *fov_deg, *size);
                     let axis = if *looking_up { -Vec3::Z } else { Vec3::Z };
                     views.push(camera_view(
                         si,
