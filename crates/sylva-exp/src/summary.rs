@@ -136,10 +136,16 @@ pub fn summary_csv(rows: &[SummaryRow]) -> String {
 /// (the delta method through the inverse Planck function), NaN where `m` ≤ 0 (no
 /// temperature) — for an image mean and for each pixel alike.
 pub fn bt_stderr(table: &PlanckTable, m: f64, e: f64) -> f64 {
+    bt_with_stderr(table, m, e).1
+}
+
+/// The brightness temperature of radiance `m` (NaN where `m` ≤ 0) and its standard error
+/// ([`bt_stderr`]), inverting the Planck function once.
+pub fn bt_with_stderr(table: &PlanckTable, m: f64, e: f64) -> (f64, f64) {
     if m > 0.0 {
-        table.temperature_stderr(m, e)
+        table.temperature_with_stderr(m, e)
     } else {
-        f64::NAN
+        (table.temperature(m), f64::NAN)
     }
 }
 
@@ -150,7 +156,10 @@ pub fn band_mean_value(table: Option<&PlanckTable>, m: f64, e: f64) -> (Quantity
     let pi = std::f64::consts::PI;
     match table {
         None => (Quantity::Brf, pi * m, pi * e),
-        Some(t) => (Quantity::Bt, t.temperature(m), bt_stderr(t, m, e)),
+        Some(t) => {
+            let (bt, se) = bt_with_stderr(t, m, e);
+            (Quantity::Bt, bt, se)
+        }
     }
 }
 

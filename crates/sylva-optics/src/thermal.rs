@@ -194,8 +194,13 @@ impl PlanckTable {
     /// Standard error of a brightness temperature from the radiance's standard error, by the
     /// delta method: σ_T = σ_L / (dL/dT).
     pub fn temperature_stderr(&self, radiance: f64, radiance_stderr: f64) -> f64 {
+        self.temperature_with_stderr(radiance, radiance_stderr).1
+    }
+
+    /// [`Self::temperature`] and [`Self::temperature_stderr`] together, inverting once.
+    pub fn temperature_with_stderr(&self, radiance: f64, radiance_stderr: f64) -> (f64, f64) {
         let t = self.temperature(radiance);
-        radiance_stderr / self.radiance_dt(t)
+        (t, radiance_stderr / self.radiance_dt(t))
     }
 
     /// d(band radiance)/dT at `t_k`: linear interpolation of the tabulated derivative inside
