@@ -1,12 +1,15 @@
 //! Times the output encoders on a 1000 × 1000 view like `scenes/perf/trees-300k.yaml`'s (red +
-//! NIR + TIR: 8 EXR channels, the reflective and the thermal quick look), best of RUNS, on the
-//! current rayon pool (`RAYON_NUM_THREADS` to change it). The channels are synthetic noise, or
-//! those of a Sylva EXR file named by `FROM_EXR`; `ALL_EXR=1` also times the EXR compressions
-//! none, RLE, ZIP1 (Sylva's), ZIP16 and PIZ.
+//! NIR + TIR: 8 EXR channels, the reflective and the thermal quick look, the 6-band GeoTIFF),
+//! best of RUNS, on the current rayon pool (`RAYON_NUM_THREADS` to change it). The channels
+//! are synthetic noise, or those of a Sylva EXR file named by `FROM_EXR`; `ALL_EXR=1` times
+//! every `exr_compression` (none, rle, zips (the default), zip, piz), else only the default.
 //!
 //! `FROM_EXR=out/perf/trees-300k/nadir.exr ALL_EXR=1 cargo run --release -p sylva-exp --example encode_bench -- [RUNS]`
 
 use std::time::Instant;
+use sylva_exp::exr_file::encode_exr;
+use sylva_exp::geotiff::GeoBand;
+use sylva_exp::ExrCompression;
 
 /// A reproducible noisy image: `base` ± `spread`, uniform, from a 64-bit LCG.
 fn noisy(seed: u64, n: usize, base: f32, spread: f32) -> Vec<f32> {
@@ -21,15 +24,29 @@ fn noisy(seed: u64, n: usize, base: f32, spread: f32) -> Vec<f32> {
         .collect()
 }
 
-fn time<T>(runs: usize, f: impl Fn() -> T) -> (f64, T) {
-    let mut best = f64::MAX;
+/// CPU seconds of this process so far, every thread's (user + system).
+fn cpu_seconds() -> f64 {
+    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: getrusage fills the struct it is given.
+    unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
+    let tv = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+    tv(u.ru_utime) + tv(u.ru_stime)
+}
+
+/// The best wall time over `runs` calls of `f`, the CPU time of that call, and `f`'s result.
+/// On a shared machine the CPU time is the steadier figure.
+fn time<T>(runs: usize, f: impl Fn() -> T) -> (String, T) {
+    let mut best = (f64::MAX, 0.0);
     let mut out = f();
     for _ in 0..runs {
-        let t = Instant::now();
+        let (t, c) = (Instant::now(), cpu_seconds());
         out = f();
-        best = best.min(t.elapsed().as_secs_f64());
+        let wall = t.elapsed().as_secs_f64();
+        if wall < best.0 {
+            best = (wall, cpu_seconds() - c);
+        }
     }
-    (best, out)
+    (format!("{:.4} s (CPU {:.3} s)", best.0, best.1), out)
 }
 
 fn main() {
@@ -82,56 +99,98 @@ fn synthetic(n: usize) -> Vec<(String, Vec<f32>)> {
 
 fn run_all(w: u32, h: u32, channels: &[(String, Vec<f32>)], runs: usize) {
     let find = |n: &str| &channels.iter().find(|(c, _)| c == n).expect(n).1;
-    let (t, exr) = time(runs, || {
-        sylva_exp::output::encode_exr(w, h, channels, &[]).expect("exr")
-    });
-    println!("EXR, 8 channels: {t:.4} s, {} bytes", exr.len());
+    let list: Vec<(&str, &[f32])> = channels
+        .iter()
+        .map(|(n, v)| (n.as_str(), v.as_slice()))
+        .collect();
+    let all = std::env::var_os("ALL_EXR").is_some();
+    for c in [
+        ExrCompression::None,
+        ExrCompression::Rle,
+        ExrCompression::Zips,
+        ExrCompression::Zip,
+        ExrCompression::Piz,
+    ] {
+        if !all && c != ExrCompression::default() {
+            continue;
+        }
+        let (t, exr) = time(runs, || encode_exr(w, h, &list, &[], c).expect("exr"));
+        println!(
+            "EXR {}, {} channels: {t}, {} bytes",
+            c.as_str(),
+            list.len(),
+            exr.len()
+        );
+    }
+    if all {
+        let (t, bytes) = time(runs, || exr_crate_zips(w, h, channels));
+        println!("EXR zips by the exr crate's writer (before issue 17): {t}, {bytes} bytes");
+    }
     let (t, png) = time(runs, || {
         sylva_exp::quicklook::reflective_png(w, h, [find("nir"), find("red"), find("red")])
             .expect("png")
     });
-    println!("reflective PNG: {t:.4} s, {} bytes", png.len());
+    println!("reflective PNG: {t}, {} bytes", png.len());
     let (t, png) = time(runs, || {
         sylva_exp::quicklook::thermal_png(w, h, find("tir.bt"), (294.0, 306.0)).expect("png")
     });
-    println!("thermal PNG: {t:.4} s, {} bytes", png.len());
-    if std::env::var_os("ALL_EXR").is_some() {
-        compressions(w, h, channels, runs);
-    }
+    println!("thermal PNG: {t}, {} bytes", png.len());
+    let grid = sylva_exp::georef::MapGrid {
+        x: [0.0, 2449.4897],
+        y: [0.0, 2449.4897],
+        width: w,
+        height: h,
+        z_ref: 0.0,
+    };
+    let bands: Vec<GeoBand> = [
+        "red",
+        "red.stderr",
+        "nir",
+        "nir.stderr",
+        "tir.bt",
+        "tir.stderr",
+    ]
+    .iter()
+    .map(|n| GeoBand {
+        name: n,
+        unit: "1",
+        wavelength_um: None,
+        values: find(n),
+    })
+    .collect();
+    let (t, tif) = time(runs, || {
+        sylva_exp::geotiff::encode_geotiff(&grid, None, &bands).expect("tif")
+    });
+    println!(
+        "GeoTIFF, {} bands: {t}, {} bytes",
+        bands.len(),
+        tif.tif.len()
+    );
 }
 
-fn compressions(w: u32, h: u32, channels: &[(String, Vec<f32>)], runs: usize) {
+/// The EXR as Sylva wrote it before issue 17: the exr crate's own writer, ZIPS (miniz_oxide,
+/// level 4, on a thread pool of its own); returns its size.
+fn exr_crate_zips(w: u32, h: u32, channels: &[(String, Vec<f32>)]) -> usize {
     use exr::prelude::*;
-    for (name, c) in [
-        ("none", Compression::Uncompressed),
-        ("rle", Compression::RLE),
-        ("zip1", Compression::ZIP1),
-        ("zip16", Compression::ZIP16),
-        ("piz", Compression::PIZ),
-    ] {
-        let (t, bytes) = time(runs, || {
-            let list: SmallVec<[AnyChannel<FlatSamples>; 4]> = channels
-                .iter()
-                .map(|(n, v)| AnyChannel::new(n.as_str(), FlatSamples::F32(v.clone())))
-                .collect();
-            let encoding = Encoding {
-                compression: c,
-                blocks: Blocks::ScanLines,
-                line_order: LineOrder::Increasing,
-            };
-            let layer = Layer::new(
-                (w as usize, h as usize),
-                LayerAttributes::default(),
-                encoding,
-                AnyChannels::sort(list),
-            );
-            let mut buf = std::io::Cursor::new(Vec::new());
-            Image::from_layer(layer)
-                .write()
-                .to_buffered(&mut buf)
-                .unwrap();
-            buf.into_inner().len()
-        });
-        println!("EXR {name}: {t:.4} s, {bytes} bytes");
-    }
+    let list: SmallVec<[AnyChannel<FlatSamples>; 4]> = channels
+        .iter()
+        .map(|(n, v)| AnyChannel::new(n.as_str(), FlatSamples::F32(v.clone())))
+        .collect();
+    let encoding = Encoding {
+        compression: Compression::ZIP1,
+        blocks: Blocks::ScanLines,
+        line_order: LineOrder::Increasing,
+    };
+    let layer = Layer::new(
+        (w as usize, h as usize),
+        LayerAttributes::default(),
+        encoding,
+        AnyChannels::sort(list),
+    );
+    let mut buf = std::io::Cursor::new(Vec::new());
+    Image::from_layer(layer)
+        .write()
+        .to_buffered(&mut buf)
+        .expect("exr");
+    buf.into_inner().len()
 }

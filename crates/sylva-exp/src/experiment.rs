@@ -93,6 +93,8 @@ pub struct Experiment {
     /// Whether orthographic views are also written as GeoTIFF (`output: {geotiff: false}`
     /// turns it off).
     pub geotiff: bool,
+    /// How the EXR files are compressed (`output: {exr_compression: ...}`; default ZIPS).
+    pub exr_compression: crate::exr_file::ExrCompression,
     /// Whether every row of a species-filtered tree list must be claimed by an object
     /// (`scene.species_required`).
     pub species_required: bool,

@@ -15,13 +15,15 @@
 
 use crate::epsg_codes::{EPSG_GEOGRAPHIC_2D, EPSG_NOT_2D};
 use crate::georef::MapGrid;
+use rayon::prelude::*;
 use std::borrow::Cow;
 use std::io::Cursor;
 use sylva_scene::Crs;
-use tiff::encoder::colortype::Gray32Float;
-use tiff::encoder::compression::DeflateLevel;
-use tiff::encoder::{Compression, TiffEncoder, TiffValue};
-use tiff::tags::{ExtraSamples, Tag, Type};
+use tiff::encoder::{Rational, TiffEncoder, TiffValue};
+use tiff::tags::{
+    CompressionMethod, ExtraSamples, PhotometricInterpretation, ResolutionUnit, SampleFormat, Tag,
+    Type,
+};
 
 /// The longest WKT (bytes) written into PCSCitationGeoKey: GDAL reads that key into a
 /// 2400-byte buffer that also holds the `ESRI PE String = ` prefix.
@@ -132,6 +134,38 @@ fn gdal_metadata(bands: &[GeoBand]) -> String {
     x
 }
 
+/// Bytes of pixel data per strip, about: small enough that a map's strips keep many threads
+/// busy, large enough that Deflate finds its matches.
+const STRIP_BYTES: usize = 256 * 1024;
+
+/// Rows per strip of a `width`-pixel image of `bands` f32 samples per pixel.
+fn strip_rows(width: usize, bands: usize) -> usize {
+    STRIP_BYTES.div_ceil(width * bands * 4).max(1)
+}
+
+/// The image's strips, Deflate compressed ([`crate::deflate`]) on rayon's pool, in order: rows
+/// of pixels, each pixel its bands' samples (native-endian, as the file's byte order).
+fn compressed_strips(
+    width: usize,
+    height: usize,
+    bands: &[GeoBand],
+) -> Result<Vec<Vec<u8>>, String> {
+    let rows = strip_rows(width, bands.len());
+    (0..height.div_ceil(rows))
+        .into_par_iter()
+        .map(|s| {
+            let pixels = s * rows * width..((s + 1) * rows).min(height) * width;
+            let mut raw = Vec::with_capacity(pixels.len() * bands.len() * 4);
+            for p in pixels {
+                for b in bands {
+                    raw.extend_from_slice(&b.values[p].to_ne_bytes());
+                }
+            }
+            crate::deflate::zlib(&raw)
+        })
+        .collect()
+}
+
 /// Encodes `bands` (each `grid.width` × `grid.height` pixels) as a GeoTIFF of `grid` in `crs`.
 ///
 /// # Errors
@@ -147,10 +181,6 @@ pub fn encode_geotiff(
             "a GeoTIFF needs at least one band of {} × {} pixels",
             grid.width, grid.height
         ));
-    }
-    let mut data = Vec::with_capacity(n * bands.len());
-    for p in 0..n {
-        data.extend(bands.iter().map(|b| b.values[p]));
     }
     let keys = crs_keys(crs);
     // GeoKeyDirectory: header (version 1.1.0, key count), then (id, location, count, value)
@@ -180,38 +210,77 @@ pub fn encode_geotiff(
     let [pw, ph] = grid.pixel_size();
     let gt = grid.geotransform();
 
+    let strips = compressed_strips(grid.width as usize, grid.height as usize, bands)?;
     let tiff_err = |e: tiff::TiffError| e.to_string();
     let mut buf = Cursor::new(Vec::new());
     {
-        let mut enc = TiffEncoder::new(&mut buf)
-            .map_err(tiff_err)?
-            .with_compression(Compression::Deflate(DeflateLevel::Fast));
-        let mut image = enc
-            .new_image::<Gray32Float>(grid.width, grid.height)
+        let mut enc = TiffEncoder::new(&mut buf).map_err(tiff_err)?;
+        let mut dir = enc.image_directory().map_err(tiff_err)?;
+        let mut offsets = Vec::with_capacity(strips.len());
+        let mut counts = Vec::with_capacity(strips.len());
+        for strip in &strips {
+            let at = dir.write_data(&strip[..]).map_err(tiff_err)?;
+            offsets.push(u32::try_from(at).map_err(|e| e.to_string())?);
+            counts.push(u32::try_from(strip.len()).map_err(|e| e.to_string())?);
+        }
+        let samples = u16::try_from(bands.len()).map_err(|e| e.to_string())?;
+        dir.write_tag(Tag::ImageWidth, grid.width)
+            .map_err(tiff_err)?;
+        dir.write_tag(Tag::ImageLength, grid.height)
+            .map_err(tiff_err)?;
+        dir.write_tag(Tag::BitsPerSample, &vec![32u16; bands.len()][..])
+            .map_err(tiff_err)?;
+        dir.write_tag(Tag::Compression, CompressionMethod::Deflate.to_u16())
+            .map_err(tiff_err)?;
+        dir.write_tag(
+            Tag::PhotometricInterpretation,
+            PhotometricInterpretation::BlackIsZero.to_u16(),
+        )
+        .map_err(tiff_err)?;
+        dir.write_tag(Tag::StripOffsets, &offsets[..])
+            .map_err(tiff_err)?;
+        dir.write_tag(Tag::SamplesPerPixel, samples)
+            .map_err(tiff_err)?;
+        dir.write_tag(
+            Tag::RowsPerStrip,
+            strip_rows(grid.width as usize, bands.len()) as u32,
+        )
+        .map_err(tiff_err)?;
+        dir.write_tag(Tag::StripByteCounts, &counts[..])
+            .map_err(tiff_err)?;
+        dir.write_tag(Tag::XResolution, Rational { n: 1, d: 1 })
+            .map_err(tiff_err)?;
+        dir.write_tag(Tag::YResolution, Rational { n: 1, d: 1 })
+            .map_err(tiff_err)?;
+        dir.write_tag(Tag::ResolutionUnit, ResolutionUnit::None.to_u16())
             .map_err(tiff_err)?;
         if bands.len() > 1 {
-            image
-                .extra_samples(&vec![ExtraSamples::Unspecified; bands.len() - 1])
+            let extra = vec![ExtraSamples::Unspecified.to_u16(); bands.len() - 1];
+            dir.write_tag(Tag::ExtraSamples, &extra[..])
                 .map_err(tiff_err)?;
         }
-        let e = image.encoder();
-        e.write_tag(Tag::ModelPixelScaleTag, &[pw, ph, 0.0][..])
+        dir.write_tag(
+            Tag::SampleFormat,
+            &vec![SampleFormat::IEEEFP.to_u16(); bands.len()][..],
+        )
+        .map_err(tiff_err)?;
+        dir.write_tag(Tag::ModelPixelScaleTag, &[pw, ph, 0.0][..])
             .map_err(tiff_err)?;
-        e.write_tag(
+        dir.write_tag(
             Tag::ModelTiepointTag,
             &[0.0, 0.0, 0.0, gt[0], gt[3], 0.0][..],
         )
         .map_err(tiff_err)?;
-        e.write_tag(Tag::GeoKeyDirectoryTag, &geokeys[..])
+        dir.write_tag(Tag::GeoKeyDirectoryTag, &geokeys[..])
             .map_err(tiff_err)?;
         if !ascii.is_empty() {
-            e.write_tag(Tag::GeoAsciiParamsTag, Text(ascii.as_bytes()))
+            dir.write_tag(Tag::GeoAsciiParamsTag, Text(ascii.as_bytes()))
                 .map_err(tiff_err)?;
         }
-        e.write_tag(Tag::Unknown(GDAL_METADATA), &*gdal_metadata(bands))
+        dir.write_tag(Tag::Unknown(GDAL_METADATA), &*gdal_metadata(bands))
             .map_err(tiff_err)?;
-        e.write_tag(Tag::GdalNodata, "nan").map_err(tiff_err)?;
-        image.write_data(&data).map_err(tiff_err)?;
+        dir.write_tag(Tag::GdalNodata, "nan").map_err(tiff_err)?;
+        dir.finish().map_err(tiff_err)?;
     }
     let aux_xml = match keys {
         CrsKeys::Sidecar(srs) => Some(

@@ -13,9 +13,11 @@
 #![warn(missing_docs)]
 
 pub mod atomic;
+mod deflate;
 mod epsg_codes;
 mod error;
 pub mod experiment;
+pub mod exr_file;
 pub mod georef;
 pub mod geotiff;
 pub mod limits;
@@ -38,6 +40,7 @@ pub use experiment::{
     from_str, load, Experiment, Geometry, ModelFormat, ModelGeometry, Object, ObjectReport,
     Placement, SceneCache, SceneReport, TreeList, Variants,
 };
+pub use exr_file::ExrCompression;
 pub use limits::{Limits, LimitsDef};
 pub use metadata::{RunInfo, RunMetadata};
 pub use output::{write_outputs, write_outputs_to, OutputReport};

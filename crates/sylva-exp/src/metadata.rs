@@ -74,6 +74,8 @@ pub struct RunMetadata {
     /// Process start to writing `run.json` (or to computing the result, before it is
     /// written), when the caller knows the start.
     pub wall_seconds: Option<f64>,
+    /// How the files were written (`output:` of the experiment).
+    pub output: OutputMeta,
     /// The quick-look PNGs.
     pub quicklooks: Vec<QuicklookMeta>,
     /// The caller's notes.
@@ -99,6 +101,15 @@ impl RunMetadata {
         self.timings = timings;
         self.wall_seconds = process_started.map(|t| t.elapsed().as_secs_f64());
     }
+}
+
+/// How a run's files were written: the experiment's `output:` options.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct OutputMeta {
+    /// The EXR files' compression (`none`, `rle`, `zips`, `zip`, `piz`).
+    pub exr_compression: crate::exr_file::ExrCompression,
+    /// Whether orthographic views were also written as GeoTIFF.
+    pub geotiff: bool,
 }
 
 /// The experiment of a run.

@@ -3,12 +3,13 @@
 //! orthographic views (maps, see [`crate::geotiff`]), `SENSOR.gap.csv` for fisheyes and
 //! `SENSOR.brf.csv` for directional-BRF sensors, all written atomically ([`crate::atomic`]).
 //!
-//! Order: images first, then `summary.csv`, then `run.json` last, so a folder with `run.json` is
-//! a complete run. Every file but `run.json` (which holds timings) is a pure function of the
+//! Order: images first (encoded in parallel, each written as soon as it is encoded), then
+//! `summary.csv`, then `run.json` last, so a folder with `run.json` is a complete run. Every file but `run.json` (which holds timings) is a pure function of the
 //! experiment and the render, byte for byte.
 
 use crate::atomic::{write_atomic, RunFolder};
 use crate::error::{Error, Result};
+use crate::exr_file::encode_exr;
 use crate::georef::CameraPose;
 use crate::geotiff::{encode_geotiff, EncodedGeoTiff, GeoBand};
 use crate::metadata::{MapMeta, TimingMeta};
@@ -36,69 +37,8 @@ pub struct OutputReport {
     pub removed_temporaries: usize,
 }
 
-/// Pixels from which an EXR file's blocks are compressed on several threads.
-const PARALLEL_EXR_PIXELS: u64 = 1 << 16;
-
 /// The EXR header attribute holding a view's georeferencing and channel units as JSON.
 pub const GEOREF_ATTRIBUTE: &str = "sylva.georef";
-
-/// Encodes one view's channels as an EXR file in memory: one f32 channel per entry, ZIP
-/// compressed line by line (OpenEXR's ZIPS; docs/BENCHMARKS.md: 2 to 3.5 times faster to
-/// encode than blocks of 16 lines, ZIP, for 6 % more bytes), with at most one text attribute
-/// `(name, value)` in the header (the exr crate keeps further attributes in a hash map, whose
-/// order, and so the file's bytes, would vary from run to run). The blocks are stored in
-/// increasing line order, so the bytes do not depend on how many threads compressed them
-/// (large images use several).
-pub fn encode_exr(
-    width: u32,
-    height: u32,
-    channels: &[(String, Vec<f32>)],
-    attributes: &[(&str, &str)],
-) -> std::result::Result<Vec<u8>, String> {
-    let parallel = width as u64 * height as u64 >= PARALLEL_EXR_PIXELS;
-    encode_exr_with(width, height, channels, attributes, parallel)
-}
-
-fn encode_exr_with(
-    width: u32,
-    height: u32,
-    channels: &[(String, Vec<f32>)],
-    attributes: &[(&str, &str)],
-    parallel: bool,
-) -> std::result::Result<Vec<u8>, String> {
-    if attributes.len() > 1 {
-        return Err("an EXR gets at most one custom attribute (their order is not kept)".into());
-    }
-    use exr::prelude::*;
-    let size = (width as usize, height as usize);
-    let list: SmallVec<[AnyChannel<FlatSamples>; 4]> = channels
-        .iter()
-        .map(|(n, v)| AnyChannel::new(n.as_str(), FlatSamples::F32(v.clone())))
-        .collect();
-    let encoding = Encoding {
-        compression: Compression::ZIP1,
-        blocks: Blocks::ScanLines,
-        line_order: LineOrder::Increasing,
-    };
-    let mut layer_attributes = LayerAttributes::default();
-    for (name, value) in attributes {
-        // EXR text is bytes; UTF-8 (a WKT's `°`) passes through unchanged.
-        layer_attributes.other.insert(
-            Text::from(*name),
-            AttributeValue::Text(Text::from_slice_unchecked(value.as_bytes())),
-        );
-    }
-    let layer = Layer::new(size, layer_attributes, encoding, AnyChannels::sort(list));
-    let image = Image::from_layer(layer);
-    let mut buf = std::io::Cursor::new(Vec::new());
-    let written = if parallel {
-        image.write().to_buffered(&mut buf)
-    } else {
-        image.write().non_parallel().to_buffered(&mut buf)
-    };
-    written.map_err(|e| e.to_string())?;
-    Ok(buf.into_inner())
-}
 
 /// The georeferencing of a view as the EXR header (`sylva.georef`) holds it.
 #[derive(Clone, Debug, Serialize)]
@@ -141,14 +81,20 @@ fn remove_stale(path: &Path) -> Result<()> {
     }
 }
 
-/// One view's files, encoded (path and bytes, in writing order): the EXR, the GeoTIFF's
-/// sidecar and the GeoTIFF, the quick looks.
-struct EncodedView {
-    exr: Option<(PathBuf, Vec<u8>)>,
-    /// The GeoTIFF of an orthographic view (and its sidecar), unless switched off.
-    tif: Option<(PathBuf, EncodedGeoTiff)>,
-    /// The quick looks.
-    pngs: Vec<(PathBuf, Vec<u8>)>,
+/// One output file encoded in memory: its path and its bytes.
+type Encoded = (PathBuf, Vec<u8>);
+
+/// A file (or files with the same bytes) of the run that is encoded on its own.
+#[derive(Clone, Copy)]
+enum Job<'a> {
+    /// A view's EXR.
+    Exr(&'a SensorResult, &'a ViewResult),
+    /// An orthographic view's GeoTIFF and its sidecar.
+    Tif(&'a ViewResult),
+    /// A quick look of a view, to every file that shows it.
+    Look(&'a ViewResult, Look),
+    /// A sensor's table.
+    Table(&'a SensorResult),
 }
 
 /// The EXR of view `v` of `sensor`: its channels, and its georeferencing as the header's
@@ -179,15 +125,16 @@ fn encode_view_exr(
             .collect(),
     };
     let attribute = serde_json::to_string(&georef).map_err(|e| out_err(e.to_string()))?;
-    let channels: Vec<(String, Vec<f32>)> = v
+    let channels: Vec<(&str, &[f32])> = v
         .channels()
-        .map(|(_, c)| (c.name.clone(), c.values.clone()))
+        .map(|(_, c)| (c.name.as_str(), c.values.as_slice()))
         .collect();
     encode_exr(
         v.width,
         v.height,
         &channels,
         &[(GEOREF_ATTRIBUTE, attribute.as_str())],
+        result.metadata.output.exr_compression,
     )
     .map_err(out_err)
 }
@@ -238,105 +185,112 @@ fn encode_look(v: &ViewResult, look: Look, path: &Path) -> Result<Vec<u8>> {
     })
 }
 
-/// Encodes view `v` of `sensor` into its files in `out_dir`: the EXR, the GeoTIFF and the
-/// quick looks side by side (each look once, even where two files show it).
-fn encode_view(
-    result: &RunResult,
-    sensor: &SensorResult,
-    v: &ViewResult,
-    out_dir: &Path,
-) -> Result<EncodedView> {
-    let exr_path = v.exr_file.as_ref().map(|f| out_dir.join(f));
-    let tif_path = v.tif_file.as_ref().map(|f| out_dir.join(f));
-    let mut looks: Vec<Look> = Vec::new();
-    for q in &v.quicklooks {
-        if !looks.contains(&q.look) {
-            looks.push(q.look);
+/// Every file of the run but `summary.csv` and `run.json`, as jobs in writing order: per
+/// sensor, per view its EXR, GeoTIFF and quick looks (each look once, even where two files
+/// show it), then the sensor's table.
+fn jobs(result: &RunResult) -> Vec<Job<'_>> {
+    let mut jobs = Vec::new();
+    for sensor in &result.sensors {
+        for v in &sensor.views {
+            if v.exr_file.is_some() {
+                jobs.push(Job::Exr(sensor, v));
+            }
+            if v.map.is_some() && v.tif_file.is_some() {
+                jobs.push(Job::Tif(v));
+            }
+            let mut looks: Vec<Look> = Vec::new();
+            for q in &v.quicklooks {
+                if !looks.contains(&q.look) {
+                    looks.push(q.look);
+                    jobs.push(Job::Look(v, q.look));
+                }
+            }
+        }
+        if sensor.table.is_some() && sensor.table_file.is_some() {
+            jobs.push(Job::Table(sensor));
         }
     }
-    let ((exr, tif), encoded) = rayon::join(
-        || {
-            rayon::join(
-                || {
-                    exr_path
-                        .as_ref()
-                        .map(|p| encode_view_exr(result, sensor, v, p).map(|b| (p.clone(), b)))
-                        .transpose()
-                },
-                || match &tif_path {
-                    Some(p) => encode_view_tif(result, v, p).map(|t| t.map(|t| (p.clone(), t))),
-                    None => Ok(None),
-                },
-            )
+    jobs
+}
+
+/// The files of `job` in `out_dir`, encoded, in writing order (a GeoTIFF's sidecar before
+/// it, so that a complete `.tif` is never read without its CRS).
+fn encode_job(result: &RunResult, job: Job, out_dir: &Path) -> Result<Vec<Encoded>> {
+    Ok(match job {
+        Job::Exr(sensor, v) => {
+            let path = out_dir.join(v.exr_file.as_deref().unwrap_or_default());
+            let bytes = encode_view_exr(result, sensor, v, &path)?;
+            vec![(path, bytes)]
+        }
+        Job::Tif(v) => {
+            let path = out_dir.join(v.tif_file.as_deref().unwrap_or_default());
+            let aux = PathBuf::from(format!("{}.aux.xml", path.display()));
+            let Some(tif) = encode_view_tif(result, v, &path)? else {
+                return Ok(Vec::new());
+            };
+            let mut files = Vec::new();
+            match tif.aux_xml {
+                Some(xml) => files.push((aux, xml)),
+                // A sidecar an earlier run left would override the new file's CRS.
+                None => remove_stale(&aux)?,
+            }
+            files.push((path, tif.tif));
+            files
+        }
+        Job::Look(v, look) => {
+            let mut files: Vec<PathBuf> = v
+                .quicklooks
+                .iter()
+                .filter(|q| q.look == look)
+                .map(|q| out_dir.join(&q.file))
+                .collect();
+            let bytes = encode_look(v, look, &files[0])?;
+            let last = files.pop().expect("a look has a file");
+            let mut out: Vec<Encoded> = files.into_iter().map(|p| (p, bytes.clone())).collect();
+            out.push((last, bytes));
+            out
+        }
+        Job::Table(sensor) => match (&sensor.table, &sensor.table_file) {
+            (Some(table), Some(file)) => {
+                vec![(out_dir.join(file), table_csv(table).into_bytes())]
+            }
+            _ => Vec::new(),
         },
-        || {
-            looks
-                .par_iter()
-                .map(|&look| {
-                    let file = &v
-                        .quicklooks
-                        .iter()
-                        .find(|q| q.look == look)
-                        .expect("listed")
-                        .file;
-                    encode_look(v, look, &out_dir.join(file))
-                })
-                .collect::<Result<Vec<Vec<u8>>>>()
-        },
-    );
-    let encoded = encoded?;
-    let pngs = v
-        .quicklooks
-        .iter()
-        .map(|q| {
-            let i = looks.iter().position(|l| *l == q.look).expect("encoded");
-            (out_dir.join(&q.file), encoded[i].clone())
-        })
-        .collect();
-    Ok(EncodedView {
-        exr: exr?,
-        tif: tif?,
-        pngs,
     })
 }
 
-/// Writes the image files of every view of image sensor `sensor` (EXR, GeoTIFF with its
-/// sidecar, quick looks), encoded in parallel and written one by one; returns their paths.
-fn write_view_files(
-    result: &RunResult,
-    sensor: &SensorResult,
-    out_dir: &Path,
-) -> Result<Vec<PathBuf>> {
-    let encoded: Vec<EncodedView> = sensor
-        .views
-        .par_iter()
-        .map(|v| encode_view(result, sensor, v, out_dir))
-        .collect::<Result<_>>()?;
-    let mut files = Vec::new();
-    for enc in encoded {
-        if let Some((path, bytes)) = enc.exr {
-            write_atomic(&path, &bytes)?;
-            files.push(path);
-        }
-        if let Some((path, tif)) = enc.tif {
-            // The sidecar first, so that a complete .tif is never read without its CRS.
-            let aux = PathBuf::from(format!("{}.aux.xml", path.display()));
-            match &tif.aux_xml {
-                Some(xml) => {
-                    write_atomic(&aux, xml)?;
-                    files.push(aux);
-                }
-                None => remove_stale(&aux)?,
+/// Encodes every file of the run but `summary.csv` and `run.json` on rayon's pool, each file
+/// and each image's blocks or strips in parallel, while one thread writes each file
+/// atomically as soon as it is encoded (so that waiting for the disk overlaps encoding);
+/// returns their paths in writing order ([`jobs`]).
+fn write_files(result: &RunResult, out_dir: &Path) -> Result<Vec<PathBuf>> {
+    let jobs = jobs(result);
+    std::thread::scope(|scope| {
+        let (tx, rx) = std::sync::mpsc::channel::<Encoded>();
+        let writer = scope.spawn(move || -> Result<()> {
+            for (path, bytes) in rx {
+                write_atomic(&path, &bytes)?;
             }
-            write_atomic(&path, &tif.tif)?;
-            files.push(path);
-        }
-        for (path, bytes) in enc.pngs {
-            write_atomic(&path, &bytes)?;
-            files.push(path);
-        }
-    }
-    Ok(files)
+            Ok(())
+        });
+        let encoded: Result<Vec<Vec<PathBuf>>> = jobs
+            .par_iter()
+            .map(|&job| {
+                let files = encode_job(result, job, out_dir)?;
+                let paths = files.iter().map(|(p, _)| p.clone()).collect();
+                for file in files {
+                    // A failed send means the writer stopped at an error, which it returns.
+                    let _ = tx.send(file);
+                }
+                Ok(paths)
+            })
+            .collect();
+        drop(tx);
+        let written = writer.join().expect("the writer thread does not panic");
+        let paths = encoded?;
+        written?;
+        Ok(paths.into_iter().flatten().collect())
+    })
 }
 
 /// The text of a sensor's table file (`SENSOR.brf.csv`, `SENSOR.gap.csv`).
@@ -423,15 +377,7 @@ pub fn write_outputs_to(result: &RunResult, mut folder: RunFolder) -> Result<Out
     let removed_temporaries = count_temporaries(&dest);
     let out_dir = folder.staging()?.to_path_buf();
     let out_dir = out_dir.as_path();
-    let mut files = Vec::new();
-    for sensor in &result.sensors {
-        files.extend(write_view_files(result, sensor, out_dir)?);
-        if let (Some(table), Some(file)) = (&sensor.table, &sensor.table_file) {
-            let path = out_dir.join(file);
-            write_atomic(&path, table_csv(table).as_bytes())?;
-            files.push(path);
-        }
-    }
+    let mut files = write_files(result, out_dir)?;
     let csv_path = out_dir.join("summary.csv");
     write_atomic(&csv_path, summary_csv(&result.summary).as_bytes())?;
     files.push(csv_path);
@@ -460,29 +406,4 @@ fn count_temporaries(dir: &Path) -> usize {
             .filter(|e| sylva_atomic::is_temporary(&e.file_name().to_string_lossy()))
             .count()
     })
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn exr_bytes_do_not_depend_on_the_threads() {
-        let (w, h) = (300u32, 257u32);
-        let mut x = 12345u32;
-        let mut noise = || {
-            x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            (x >> 8) as f32 / (1 << 24) as f32
-        };
-        let channels: Vec<(String, Vec<f32>)> = ["red", "red.stderr", "nir"]
-            .iter()
-            .map(|n| (n.to_string(), (0..w * h).map(|_| noise()).collect()))
-            .collect();
-        assert!(w as u64 * h as u64 >= super::PARALLEL_EXR_PIXELS);
-        let attr = [("sylva.georef", "{\"crs\": \"EPSG:32650\"}")];
-        let one = super::encode_exr_with(w, h, &channels, &attr, false).unwrap();
-        let many = super::encode_exr_with(w, h, &channels, &attr, true).unwrap();
-        assert!(one.len() > 100_000, "{}", one.len());
-        assert!(one == many, "parallel EXR bytes differ");
-        assert!(super::encode_exr(w, h, &channels, &attr).unwrap() == one);
-        assert!(super::encode_exr(w, h, &channels, &[attr[0], attr[0]]).is_err());
-    }
 }

@@ -10,6 +10,8 @@
 //! its end values under the image. No-data pixels are magenta. Small images are enlarged by an
 //! integer factor (nearest neighbour) to at least [`MIN_SIDE`] pixels.
 
+use rayon::prelude::*;
+
 /// BRF shown as full white in reflective pictures.
 pub const REFLECTIVE_WHITE: f64 = 0.5;
 /// Gamma of reflective pictures.
@@ -62,21 +64,23 @@ pub fn reflective_png(width: u32, height: u32, rgb: [&[f32]; 3]) -> Result<Vec<u
     let k = scale_factor(width, height);
     let (w, h) = (width * k, height * k);
     let mut img = vec![0u8; (w * h * 3) as usize];
-    for y in 0..h {
-        for x in 0..w {
-            let p = ((y / k) * width + x / k) as usize;
-            let px = match (
-                brf_byte(rgb[0][p]),
-                brf_byte(rgb[1][p]),
-                brf_byte(rgb[2][p]),
-            ) {
-                (Some(r), Some(g), Some(b)) => [r, g, b],
-                _ => NODATA_RGB,
-            };
-            let o = ((y * w + x) * 3) as usize;
-            img[o..o + 3].copy_from_slice(&px);
-        }
-    }
+    // Row by row on rayon's pool (the bytes as sequentially).
+    img.par_chunks_mut((w * 3) as usize)
+        .enumerate()
+        .for_each(|(y, row)| {
+            for (x, out) in row.chunks_exact_mut(3).enumerate() {
+                let p = ((y as u32 / k) * width + x as u32 / k) as usize;
+                let px = match (
+                    brf_byte(rgb[0][p]),
+                    brf_byte(rgb[1][p]),
+                    brf_byte(rgb[2][p]),
+                ) {
+                    (Some(r), Some(g), Some(b)) => [r, g, b],
+                    _ => NODATA_RGB,
+                };
+                out.copy_from_slice(&px);
+            }
+        });
     encode(w, h, &img)
 }
 
@@ -158,17 +162,20 @@ pub fn thermal_png(
         let o = ((y * w + x) * 3) as usize;
         img[o..o + 3].copy_from_slice(&c);
     };
-    for y in 0..ih {
-        for x in 0..iw {
-            let v = bt[((y / k) * width + x / k) as usize];
-            let c = if v.is_finite() {
-                viridis((v as f64 - range.0) / span)
-            } else {
-                NODATA_RGB
-            };
-            put(&mut img, x, y, c);
-        }
-    }
+    img[..(w * ih * 3) as usize]
+        .par_chunks_mut((w * 3) as usize)
+        .enumerate()
+        .for_each(|(y, row)| {
+            for (x, out) in row.chunks_exact_mut(3).take(iw as usize).enumerate() {
+                let v = bt[((y as u32 / k) * width + x as u32 / k) as usize];
+                let c = if v.is_finite() {
+                    viridis((v as f64 - range.0) / span)
+                } else {
+                    NODATA_RGB
+                };
+                out.copy_from_slice(&c);
+            }
+        });
     // Colour bar.
     let (x0, x1) = (4, w - 4);
     for y in ih + 4..ih + 14 {

@@ -8,11 +8,11 @@ use crate::error::Result;
 use crate::experiment::Experiment;
 use crate::georef::{CameraPose, MapGrid, SceneFrame};
 use crate::metadata::{
-    ExperimentMeta, MapMeta, QuicklookMeta, RunInfo, RunMetadata, SensorMeta, TargetMeta,
-    TimingMeta, ViewMeta,
+    ExperimentMeta, MapMeta, OutputMeta, QuicklookMeta, RunInfo, RunMetadata, SensorMeta,
+    TargetMeta, TimingMeta, ViewMeta,
 };
 use crate::quicklook;
-use crate::summary::{band_tables, bt_stderr, summary_rows, Quantity, SummaryRow};
+use crate::summary::{band_tables, bt_with_stderr, summary_rows, Quantity, SummaryRow};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::time::Instant;
@@ -220,6 +220,9 @@ fn kind_name(kind: &SensorKind) -> &'static str {
     }
 }
 
+/// Pixels per rayon task of the per-pixel conversions.
+const PIXELS_PER_TASK: usize = 4096;
+
 /// The images of band `name` from its radiance image `img`: BRF (π L) without a Planck
 /// table, else brightness temperature and radiance (and the band-centre temperature).
 fn band_result(
@@ -252,13 +255,17 @@ fn band_result(
             }
         }
         Some(t) => {
-            let mut bt = Vec::with_capacity(img.mean.len());
-            let mut bt_se = Vec::with_capacity(img.mean.len());
-            for (&m, &e) in img.mean.iter().zip(&img.stderr) {
-                let (m, e) = (m as f64, e as f64);
-                bt.push(t.temperature(m) as f32);
-                bt_se.push(bt_stderr(t, m, e) as f32);
-            }
+            // Per pixel, on rayon's pool (the order, and so the images, as sequentially).
+            let (bt, bt_se): (Vec<f32>, Vec<f32>) = img
+                .mean
+                .par_iter()
+                .zip(&img.stderr)
+                .with_min_len(PIXELS_PER_TASK)
+                .map(|(&m, &e)| {
+                    let (bt, se) = bt_with_stderr(t, m as f64, e as f64);
+                    (bt as f32, se as f32)
+                })
+                .unzip();
             let mut channels = vec![
                 channel(format!("{name}.bt"), UNIT_BT, bt),
                 channel(format!("{name}.stderr"), UNIT_BT, bt_se),
@@ -273,7 +280,8 @@ fn band_result(
                 let r = t.range_um();
                 let tc = img
                     .mean
-                    .iter()
+                    .par_iter()
+                    .with_min_len(PIXELS_PER_TASK)
                     .map(|&m| {
                         if m > 0.0 {
                             band_centre_temperature(r, m as f64) as f32
@@ -627,6 +635,10 @@ impl RunResult {
             timings: Vec::new(),
             stages_seconds: 0.0,
             wall_seconds: None,
+            output: OutputMeta {
+                exr_compression: exp.exr_compression,
+                geotiff: exp.geotiff,
+            },
             quicklooks,
             notes: info.notes.clone(),
             spectral: exp.spectral.to_json(&exp.materials),

@@ -6,6 +6,7 @@
 //! the closest known key suggested. These structs hold the file as written; [`crate::load`]
 //! checks them and resolves them into an [`crate::Experiment`].
 
+use crate::exr_file::ExrCompression;
 use schemars::{json_schema, JsonSchema, Schema, SchemaGenerator};
 use serde::de::{self, Deserializer, MapAccess, Visitor};
 use serde::Deserialize;
@@ -169,9 +170,9 @@ pub struct ExperimentFile {
     /// Path-depth settings. Default: `{min_depth: 3, max_depth: 256}`.
     #[serde(default)]
     pub render: RenderDef,
-    /// Output folder, relative to the experiment file, or `{dir: PATH, geotiff: BOOL}`; the
-    /// CLI's `--output` overrides the folder. Default: `out/NAME` beside the experiment file,
-    /// with GeoTIFFs.
+    /// Output folder, relative to the experiment file, or `{dir: PATH, geotiff: BOOL,
+    /// exr_compression: NAME}`; the CLI's `--output` overrides the folder. Default: `out/NAME`
+    /// beside the experiment file, with GeoTIFFs and ZIPS-compressed EXRs.
     pub output: Option<OutputDef>,
     /// A parameter sweep (docs/SWEEPS.md): read by `sylva sweep`, which renders the experiment at
     /// every point; a plain `run` refuses a file with this block rather than ignore it.
@@ -416,13 +417,15 @@ pub struct CornDef {
     pub materials: PlantMaterialsDef,
 }
 
-/// `output`: a folder, or `{dir: PATH, geotiff: BOOL}`.
+/// `output`: a folder, or `{dir: PATH, geotiff: BOOL, exr_compression: NAME}`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OutputDef {
     /// The folder; `None` in the map form without `dir` (the default folder).
     pub dir: Option<PathBuf>,
     /// Whether orthographic views are also written as GeoTIFF. Default true.
     pub geotiff: bool,
+    /// How the EXR files are compressed. Default `zips`.
+    pub exr_compression: ExrCompression,
 }
 
 #[derive(Deserialize, JsonSchema)]
@@ -433,16 +436,22 @@ struct OutputRepr {
     /// Whether orthographic views are also written as GeoTIFF. Default true.
     #[serde(default = "yes")]
     geotiff: bool,
+    /// How the EXR files are compressed, losslessly: `none`, `rle`, `zips` (Deflate per line,
+    /// the default), `zip` (Deflate per 16 lines) or `piz` (OpenEXR's names).
+    #[serde(default)]
+    exr_compression: ExrCompression,
 }
+
+const OUTPUT_FORMS: &str = "an output folder or {dir: PATH, geotiff: BOOL, exr_compression: NAME}";
 
 impl JsonSchema for OutputDef {
     fn schema_name() -> Cow<'static, str> {
         "OutputDef".into()
     }
-    /// A folder, or `{dir: PATH, geotiff: BOOL}`.
+    /// A folder, or `{dir: PATH, geotiff: BOOL, exr_compression: NAME}`.
     fn json_schema(g: &mut SchemaGenerator) -> Schema {
         json_schema!({
-            "description": "an output folder or {dir: PATH, geotiff: BOOL}",
+            "description": OUTPUT_FORMS,
             "anyOf": [{"type": "string"}, g.subschema_for::<OutputRepr>()],
         })
     }
@@ -458,12 +467,13 @@ impl<'de> Deserialize<'de> for OutputDef {
         impl<'de> Visitor<'de> for V {
             type Value = OutputDef;
             fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("an output folder or {dir: PATH, geotiff: BOOL}")
+                f.write_str(OUTPUT_FORMS)
             }
             fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
                 Ok(OutputDef {
                     dir: Some(PathBuf::from(v)),
                     geotiff: true,
+                    exr_compression: ExrCompression::default(),
                 })
             }
             fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
@@ -471,6 +481,7 @@ impl<'de> Deserialize<'de> for OutputDef {
                 Ok(OutputDef {
                     dir: r.dir,
                     geotiff: r.geotiff,
+                    exr_compression: r.exr_compression,
                 })
             }
         }

@@ -3,6 +3,7 @@
 //! builds the [`Experiment`].
 
 use crate::error::{Diagnostic, Diagnostics, Error, Result};
+use crate::exr_file::ExrCompression;
 use crate::schema::{ExperimentFile, ObjectDef, PlacementDef};
 use crate::span::SpanIndex;
 use crate::suggest;
@@ -419,7 +420,7 @@ impl Validator<'_> {
                  which renders the experiment at every point",
             );
         }
-        let (output, geotiff) = match &src.output {
+        let (output, geotiff, exr_compression) = match &src.output {
             Some(o) => {
                 let key = if self.spans.contains("output.dir") {
                     "output.dir"
@@ -434,9 +435,13 @@ impl Validator<'_> {
                     Some(p) => self.resolve(p),
                     None => self.dir.join("out").join(&name),
                 };
-                (dir, o.geotiff)
+                (dir, o.geotiff, o.exr_compression)
             }
-            None => (self.dir.join("out").join(&name), true),
+            None => (
+                self.dir.join("out").join(&name),
+                true,
+                ExrCompression::default(),
+            ),
         };
 
         let pv = crate::limits::path_vertices(r.min_depth, r.max_depth);
@@ -474,6 +479,7 @@ impl Validator<'_> {
             max_depth: r.max_depth,
             output,
             geotiff,
+            exr_compression,
             species_required: src.scene.species_required,
             source: src,
             spans,
