@@ -95,6 +95,8 @@ pub struct Experiment {
     pub geotiff: bool,
     /// How the EXR files are compressed (`output: {exr_compression: ...}`; default ZIPS).
     pub exr_compression: crate::exr_file::ExrCompression,
+    /// Whether the quick-look PNGs are written (`output: {quicklooks: false}` turns them off).
+    pub quicklooks: bool,
     /// Whether every row of a species-filtered tree list must be claimed by an object
     /// (`scene.species_required`).
     pub species_required: bool,

@@ -110,6 +110,8 @@ pub struct OutputMeta {
     pub exr_compression: crate::exr_file::ExrCompression,
     /// Whether orthographic views were also written as GeoTIFF.
     pub geotiff: bool,
+    /// Whether the quick-look PNGs were written.
+    pub quicklooks: bool,
 }
 
 /// The experiment of a run.

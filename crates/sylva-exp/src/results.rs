@@ -439,7 +439,7 @@ fn image_sensor(ctx: &Context, sensor: &Sensor, views: &[ViewImage]) -> (SensorR
         .collect();
     let ranges: Vec<Option<(f64, f64)>> = (0..exp.bands.len())
         .map(|b| {
-            ctx.tables[b].as_ref()?;
+            ctx.tables[b].as_ref().filter(|_| exp.quicklooks)?;
             quicklook::thermal_range(bands.iter().flat_map(|p| p[b].value().iter()))
         })
         .collect();
@@ -447,8 +447,8 @@ fn image_sensor(ctx: &Context, sensor: &Sensor, views: &[ViewImage]) -> (SensorR
     for (v, bands) in views.iter().zip(bands) {
         let stem = view_stem(&sensor.name, &v.view.label);
         let map = MapGrid::of(&sensor.kind, ctx.frame, v.width, v.height);
-        // Quick looks: the reflective one, or else the first thermal band's, as the main
-        // picture, and one per thermal band.
+        // Quick looks (unless `output: {quicklooks: false}`): the reflective one, or else the
+        // first thermal band's, as the main picture, and one per thermal band.
         let thermal: Vec<QuickLook> = (0..bands.len())
             .filter_map(|b| {
                 let range_k = ranges[b]?;
@@ -458,7 +458,7 @@ fn image_sensor(ctx: &Context, sensor: &Sensor, views: &[ViewImage]) -> (SensorR
                 })
             })
             .collect();
-        let main = match ctx.rgb {
+        let main = match ctx.rgb.filter(|_| exp.quicklooks) {
             Some(rgb) => Some(Look::Reflective { rgb }),
             None => thermal.first().map(|t| t.look),
         };
@@ -638,6 +638,7 @@ impl RunResult {
             output: OutputMeta {
                 exr_compression: exp.exr_compression,
                 geotiff: exp.geotiff,
+                quicklooks: exp.quicklooks,
             },
             quicklooks,
             notes: info.notes.clone(),

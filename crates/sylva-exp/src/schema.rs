@@ -171,8 +171,9 @@ pub struct ExperimentFile {
     #[serde(default)]
     pub render: RenderDef,
     /// Output folder, relative to the experiment file, or `{dir: PATH, geotiff: BOOL,
-    /// exr_compression: NAME}`; the CLI's `--output` overrides the folder. Default: `out/NAME`
-    /// beside the experiment file, with GeoTIFFs and ZIPS-compressed EXRs.
+    /// exr_compression: NAME, quicklooks: BOOL}`; the CLI's `--output` overrides the folder.
+    /// Default: `out/NAME` beside the experiment file, with GeoTIFFs, ZIPS-compressed EXRs and
+    /// quick looks.
     pub output: Option<OutputDef>,
     /// A parameter sweep (docs/SWEEPS.md): read by `sylva sweep`, which renders the experiment at
     /// every point; a plain `run` refuses a file with this block rather than ignore it.
@@ -417,7 +418,7 @@ pub struct CornDef {
     pub materials: PlantMaterialsDef,
 }
 
-/// `output`: a folder, or `{dir: PATH, geotiff: BOOL, exr_compression: NAME}`.
+/// `output`: a folder, or `{dir: PATH, geotiff: BOOL, exr_compression: NAME, quicklooks: BOOL}`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OutputDef {
     /// The folder; `None` in the map form without `dir` (the default folder).
@@ -426,6 +427,8 @@ pub struct OutputDef {
     pub geotiff: bool,
     /// How the EXR files are compressed. Default `zips`.
     pub exr_compression: ExrCompression,
+    /// Whether the quick-look PNGs are written. Default true.
+    pub quicklooks: bool,
 }
 
 #[derive(Deserialize, JsonSchema)]
@@ -440,15 +443,19 @@ struct OutputRepr {
     /// the default), `zip` (Deflate per 16 lines) or `piz` (OpenEXR's names).
     #[serde(default)]
     exr_compression: ExrCompression,
+    /// Whether the quick-look PNGs are written. Default true.
+    #[serde(default = "yes")]
+    quicklooks: bool,
 }
 
-const OUTPUT_FORMS: &str = "an output folder or {dir: PATH, geotiff: BOOL, exr_compression: NAME}";
+const OUTPUT_FORMS: &str =
+    "an output folder or {dir: PATH, geotiff: BOOL, exr_compression: NAME, quicklooks: BOOL}";
 
 impl JsonSchema for OutputDef {
     fn schema_name() -> Cow<'static, str> {
         "OutputDef".into()
     }
-    /// A folder, or `{dir: PATH, geotiff: BOOL, exr_compression: NAME}`.
+    /// A folder, or `{dir: PATH, geotiff: BOOL, exr_compression: NAME, quicklooks: BOOL}`.
     fn json_schema(g: &mut SchemaGenerator) -> Schema {
         json_schema!({
             "description": OUTPUT_FORMS,
@@ -474,6 +481,7 @@ impl<'de> Deserialize<'de> for OutputDef {
                     dir: Some(PathBuf::from(v)),
                     geotiff: true,
                     exr_compression: ExrCompression::default(),
+                    quicklooks: true,
                 })
             }
             fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
@@ -482,6 +490,7 @@ impl<'de> Deserialize<'de> for OutputDef {
                     dir: r.dir,
                     geotiff: r.geotiff,
                     exr_compression: r.exr_compression,
+                    quicklooks: r.quicklooks,
                 })
             }
         }

@@ -420,7 +420,7 @@ impl Validator<'_> {
                  which renders the experiment at every point",
             );
         }
-        let (output, geotiff, exr_compression) = match &src.output {
+        let (output, geotiff, exr_compression, quicklooks) = match &src.output {
             Some(o) => {
                 let key = if self.spans.contains("output.dir") {
                     "output.dir"
@@ -435,12 +435,13 @@ impl Validator<'_> {
                     Some(p) => self.resolve(p),
                     None => self.dir.join("out").join(&name),
                 };
-                (dir, o.geotiff, o.exr_compression)
+                (dir, o.geotiff, o.exr_compression, o.quicklooks)
             }
             None => (
                 self.dir.join("out").join(&name),
                 true,
                 ExrCompression::default(),
+                true,
             ),
         };
 
@@ -480,6 +481,7 @@ impl Validator<'_> {
             output,
             geotiff,
             exr_compression,
+            quicklooks,
             species_required: src.scene.species_required,
             source: src,
             spans,

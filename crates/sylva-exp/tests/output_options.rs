@@ -1,6 +1,7 @@
-//! `output: {exr_compression: ...}`: every compression writes EXR files that the exr crate
-//! reads back with every pixel bit-identical to the data (NaN, infinities, subnormals and −0
-//! included), says its compression in the header and in `run.json`, and validates its name.
+//! The `output:` options. `exr_compression`: every compression writes EXR files that the exr
+//! crate reads back with every pixel bit-identical to the data (NaN, infinities, subnormals and
+//! −0 included), says its compression in the header and in `run.json`, and validates its name.
+//! `quicklooks: false` writes no PNG and lists none.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -289,4 +290,40 @@ fn an_unknown_compression_is_refused_with_its_line() {
     for name in ["none", "rle", "zips", "zip", "piz"] {
         assert!(e.contains(&format!("`{name}`")), "{e}");
     }
+}
+
+#[test]
+fn quicklooks_false_writes_no_png_and_lists_none() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let on = experiment(dir.path(), "output: {dir: out}");
+    assert!(on.quicklooks);
+    let exp = experiment(dir.path(), "output: {dir: out, quicklooks: false}");
+    assert!(!exp.quicklooks);
+    let result = cpu_result(&exp);
+    let out = dir.path().join("out");
+    let report = result.write(&out).unwrap_or_else(|e| panic!("{e}"));
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .expect("out")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(!names.iter().any(|n| n.ends_with(".png")), "{names:?}");
+    for f in ["n.exr", "n.tif", "summary.csv", "run.json"] {
+        assert!(names.iter().any(|n| n == f), "{f} missing: {names:?}");
+    }
+    assert_eq!(report.files.len(), 4, "{:?}", report.files);
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("run.json")).expect("run.json"))
+            .expect("JSON");
+    assert_eq!(json["output"]["quicklooks"], false);
+    assert_eq!(json["quicklooks"], serde_json::json!([]));
+    // The other files are those of a run with quick looks.
+    let with = cpu_result(&on);
+    let out_on = dir.path().join("on");
+    with.write(&out_on).unwrap_or_else(|e| panic!("{e}"));
+    for f in ["n.exr", "n.tif", "summary.csv"] {
+        let a = std::fs::read(out.join(f)).expect("file");
+        let b = std::fs::read(out_on.join(f)).expect("file");
+        assert!(a == b, "{f} differs");
+    }
+    assert!(out_on.join("n.png").is_file() && out_on.join("n.tir.png").is_file());
 }
