@@ -48,14 +48,44 @@ fn scale_factor(width: u32, height: u32) -> u32 {
     k.min((MAX_SIDE / side).max(1))
 }
 
+/// The 8-bit value of BRF `v` (finite): `255 · clamp(v / 0.5, 0, 1)^(1/2.2)`, rounded.
+fn brf_byte_by_power(v: f32) -> u8 {
+    let x = (v as f64 / REFLECTIVE_WHITE)
+        .clamp(0.0, 1.0)
+        .powf(1.0 / GAMMA);
+    (x * 255.0).round() as u8
+}
+
+/// The least BRF at which [`brf_byte_by_power`] reaches 1, 2, ..., 255: found once by
+/// bisection over the f32 values of [0, white] (non-negative f32s order as their bits, and
+/// the byte rises with the BRF), so that a pixel costs a binary search instead of a power.
+fn brf_thresholds() -> &'static [f32; 255] {
+    static THRESHOLDS: std::sync::OnceLock<[f32; 255]> = std::sync::OnceLock::new();
+    THRESHOLDS.get_or_init(|| {
+        let white = (REFLECTIVE_WHITE as f32).to_bits();
+        let mut t = [0f32; 255];
+        for (k, slot) in (1..=255u8).zip(t.iter_mut()) {
+            let (mut lo, mut hi) = (0u32, white);
+            while lo < hi {
+                let mid = lo + (hi - lo) / 2;
+                if brf_byte_by_power(f32::from_bits(mid)) >= k {
+                    hi = mid;
+                } else {
+                    lo = mid + 1;
+                }
+            }
+            *slot = f32::from_bits(lo);
+        }
+        t
+    })
+}
+
+/// [`brf_byte_by_power`] of `v` by its thresholds ([`brf_thresholds`]); `None` for no data.
 fn brf_byte(v: f32) -> Option<u8> {
     if !v.is_finite() {
         return None;
     }
-    let x = (v as f64 / REFLECTIVE_WHITE)
-        .clamp(0.0, 1.0)
-        .powf(1.0 / GAMMA);
-    Some((x * 255.0).round() as u8)
+    Some(brf_thresholds().partition_point(|&t| t <= v) as u8)
 }
 
 /// A reflective picture from per-pixel BRF of the red, green and blue channels (row-major, row 0
@@ -290,6 +320,48 @@ mod tests {
         // 0.125 / 0.5 = 0.25; 0.25^(1/2.2) · 255 = 136.
         assert_eq!(at(0, 200), [136, 136, 136]);
         assert_eq!(at(200, 200), NODATA_RGB);
+    }
+
+    #[test]
+    fn brf_bytes_by_thresholds_equal_the_power_law() {
+        // A mismatch could only sit beside a threshold (where the power's last bit decides the
+        // rounding): every f32 within 256 steps of each, then a sweep over the whole range.
+        let t = brf_thresholds();
+        assert!(t.windows(2).all(|w| w[0] < w[1]), "thresholds rise");
+        let check = |v: f32| {
+            assert_eq!(
+                brf_byte(v),
+                Some(brf_byte_by_power(v)),
+                "v = {v:e} ({:#x})",
+                v.to_bits()
+            );
+        };
+        for &th in t {
+            let b = th.to_bits();
+            for bits in b.saturating_sub(256)..=b + 256 {
+                check(f32::from_bits(bits));
+            }
+        }
+        for bits in (0..=0.6f32.to_bits()).step_by(257) {
+            check(f32::from_bits(bits));
+        }
+        for v in [
+            -1.0,
+            -0.0,
+            0.0,
+            0.5,
+            0.5000001,
+            1.0,
+            1e30,
+            f32::MAX,
+            -f32::MAX,
+        ] {
+            check(v);
+        }
+        assert_eq!(brf_byte(f32::NAN), None);
+        assert_eq!(brf_byte(f32::INFINITY), None);
+        assert_eq!(brf_byte(0.5), Some(255));
+        assert_eq!(brf_byte(0.0), Some(0));
     }
 
     #[test]
