@@ -8,11 +8,11 @@ use crate::error::Result;
 use crate::experiment::Experiment;
 use crate::georef::{CameraPose, MapGrid, SceneFrame};
 use crate::metadata::{
-    ExperimentMeta, MapMeta, QuicklookMeta, RunInfo, RunMetadata, SensorMeta, TargetMeta,
-    TimingMeta, ViewMeta,
+    ExperimentMeta, MapMeta, OutputMeta, QuicklookMeta, RunInfo, RunMetadata, SensorMeta,
+    TargetMeta, TimingMeta, ViewMeta,
 };
 use crate::quicklook;
-use crate::summary::{band_tables, bt_stderr, summary_rows, Quantity, SummaryRow};
+use crate::summary::{band_tables, bt_with_stderr, summary_rows, Quantity, SummaryRow};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::time::Instant;
@@ -269,6 +269,9 @@ fn kind_name(kind: &SensorKind) -> &'static str {
     }
 }
 
+/// Pixels per rayon task of the per-pixel conversions.
+const PIXELS_PER_TASK: usize = 4096;
+
 /// The images of band `name` from its radiance image `img`: BRF (π L) without a Planck
 /// table, else brightness temperature and radiance (and the band-centre temperature).
 fn band_result(
@@ -308,13 +311,17 @@ fn band_result(
             }
         }
         Some(t) => {
-            let mut bt = Vec::with_capacity(img.mean.len());
-            let mut bt_se = Vec::with_capacity(img.mean.len());
-            for (&m, &e) in img.mean.iter().zip(&img.stderr) {
-                let (m, e) = (m as f64, e as f64);
-                bt.push(t.temperature(m) as f32);
-                bt_se.push(bt_stderr(t, m, e) as f32);
-            }
+            // Per pixel, on rayon's pool (the order, and so the images, as sequentially).
+            let (bt, bt_se): (Vec<f32>, Vec<f32>) = img
+                .mean
+                .par_iter()
+                .zip(&img.stderr)
+                .with_min_len(PIXELS_PER_TASK)
+                .map(|(&m, &e)| {
+                    let (bt, se) = bt_with_stderr(t, m as f64, e as f64);
+                    (bt as f32, se as f32)
+                })
+                .unzip();
             let mut channels = vec![
                 channel(format!("{name}.bt"), ChannelKind::Value, UNIT_BT, bt),
                 channel(
@@ -339,7 +346,8 @@ fn band_result(
             if band_centre {
                 let tc = img
                     .mean
-                    .iter()
+                    .par_iter()
+                    .with_min_len(PIXELS_PER_TASK)
                     .map(|&m| {
                         if m > 0.0 {
                             t.centre_temperature(m as f64) as f32
@@ -502,7 +510,7 @@ fn image_sensor(ctx: &Context, sensor: &Sensor, views: &[ViewImage]) -> (SensorR
         .collect();
     let ranges: Vec<Option<(f64, f64)>> = (0..exp.bands.len())
         .map(|b| {
-            ctx.tables[b].as_ref()?;
+            ctx.tables[b].as_ref().filter(|_| exp.quicklooks)?;
             quicklook::thermal_range(bands.iter().flat_map(|p| p[b].value().iter()))
         })
         .collect();
@@ -510,8 +518,8 @@ fn image_sensor(ctx: &Context, sensor: &Sensor, views: &[ViewImage]) -> (SensorR
     for (v, bands) in views.iter().zip(bands) {
         let stem = view_stem(&sensor.name, &v.view.label);
         let map = MapGrid::of(&sensor.kind, ctx.frame, v.width, v.height);
-        // Quick looks: the reflective one, or else the first thermal band's, as the main
-        // picture, and one per thermal band.
+        // Quick looks (unless `output: {quicklooks: false}`): the reflective one, or else the
+        // first thermal band's, as the main picture, and one per thermal band.
         let thermal: Vec<QuickLook> = (0..bands.len())
             .filter_map(|b| {
                 let range_k = ranges[b]?;
@@ -521,7 +529,7 @@ fn image_sensor(ctx: &Context, sensor: &Sensor, views: &[ViewImage]) -> (SensorR
                 })
             })
             .collect();
-        let main = match ctx.rgb {
+        let main = match ctx.rgb.filter(|_| exp.quicklooks) {
             Some(rgb) => Some(Look::Reflective { rgb }),
             None => thermal.first().map(|t| t.look),
         };
@@ -701,6 +709,11 @@ impl RunResult {
             timings: Vec::new(),
             stages_seconds: 0.0,
             wall_seconds: None,
+            output: OutputMeta {
+                exr_compression: exp.exr_compression,
+                geotiff: exp.geotiff,
+                quicklooks: exp.quicklooks,
+            },
             quicklooks,
             notes: info.notes.clone(),
             spectral: exp.spectral.to_json(&exp.materials),
