@@ -73,6 +73,21 @@ uint trace_prism(vec3 o, vec3 d, Prism prism, bool periodic, out vec3 seg_origin
         hit.hit = 0u;
         traceRayEXT(tlas, gl_RayFlagsOpaqueEXT, 0xff, 0, 0, 0, o, 0.0, d, e.t, 0);
         if (hit.hit != 0u) {
+            // Mirrors World::refined_hit (sylva-cpu trace.rs): a point o + d t too coarse for
+            // offset_origin is intersected again from just before it; a miss keeps the first hit.
+            float back;
+            vec3 x = o + d * hit.t;
+            if (refine_back(o, hit.t, x, back)) {
+                HitPayload first = hit;
+                vec3 o2 = x - d * back;
+                hit.hit = 0u;
+                traceRayEXT(tlas, gl_RayFlagsOpaqueEXT, 0xff, 0, 0, 0, o2, 0.0, d, 2.0 * back, 0);
+                if (hit.hit != 0u) {
+                    seg_origin = o2;
+                    return TRACE_HIT;
+                }
+                hit = first;
+            }
             seg_origin = o;
             return TRACE_HIT;
         }

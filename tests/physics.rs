@@ -355,3 +355,74 @@ sensors:
         "{err}"
     );
 }
+
+#[test]
+fn a_canopy_lifted_by_whole_shadow_periods_over_a_periodic_ground_keeps_its_brf() {
+    // Issue 18: black crowns (ρ = τ = 0) over a Lambertian ground on a 20 m periodic tile, sun
+    // at 45° zenith from the east (azimuth 90°, all direct), nadir view. The BRF is ρ_ground ·
+    // P(a ground point seen at nadir is sunlit), and the crowns' shadow falls h · tan 45° = h
+    // west of them. Lifting the crowns by 1000 or 2000 m (50 or 100 tile periods) moves the
+    // shadows by whole periods: the periodic scene the sun sees is the same, so the BRF must be
+    // (other lifts move the shadows against the gaps and change it, physically). Before the
+    // hit-point refinement the 1000 m nadir rays' ground points lay ulp(1000 m) off the ground,
+    // beyond the origin offset near the tile's corner, and shadowed themselves: 0.0715 and
+    // 0.0315 for 0.0735.
+    let yaml = |lift: f64| {
+        format!(
+            "seed: 5
+scene:
+  extent: [[0, 20], [0, 20]]
+  boundary: periodic
+  ground: {{material: soil}}
+  objects:
+    - name: crowns
+      leaf_cloud:
+        shape: {{ellipsoid: {{radii: [1.5, 1.5, 2]}}}}
+        offset: [0, 0, {lift}]
+        leaf: {{shape: disc, radius: 0.1, lad: spherical}}
+        lai: 3
+        material: black
+      placement:
+        random: {{count: 12, min_distance: 3}}
+materials:
+  soil: {{optics: {{red: {{reflectance: 0.12}}}}}}
+  black: {{optics: {{red: {{reflectance: 0, transmittance: 0}}}}}}
+bands:
+  red: {{range_um: [0.6, 0.7], direct_fraction: 1}}
+illumination:
+  sun: {{zenith: 45, azimuth: 90}}
+sensors:
+  nadir:
+    orthographic: {{zenith: 0, azimuth: 0, resolution: 0.5}}
+    spp: 16
+  oblique:
+    orthographic: {{zenith: 45, azimuth: 0, resolution: 0.5}}
+    spp: 16
+"
+        )
+    };
+    for (b, mut r) in renderers(BOTH) {
+        let run = |lift: f64, r: &mut dyn Renderer| {
+            let mut exp = inline(&format!("lifted-{lift}"), &yaml(lift));
+            shrink(&mut exp, 0.5, spp(b, 16, 4));
+            let out = render(&exp, r);
+            [brf(&out, 0, 0), brf(&out, 1, 0)]
+        };
+        let low = run(4.0, r.as_mut());
+        for lift in [1004.0, 2004.0] {
+            let high = run(lift, r.as_mut());
+            for (v, ((m0, s0), (m, s))) in low.iter().zip(high).enumerate() {
+                // Not black: the sunlit ground seen between the crowns.
+                assert!(*m0 > 0.04 && *m0 < 0.11, "{b:?} view {v}: {m0}");
+                assert_close(
+                    &format!("{b:?} view {v}: crowns at {lift} m vs 4 m"),
+                    m,
+                    (s * s + s0 * s0).sqrt(),
+                    *m0,
+                    4.0,
+                    0.0,
+                );
+            }
+        }
+    }
+}

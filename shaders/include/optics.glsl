@@ -173,6 +173,21 @@ vec3 offset_origin(vec3 x, vec3 n) {
     return x + n * (OFFSET_SCALE * (1.0 + m));
 }
 
+// Mirrors sylva_optics::surface::REFINE_RATIO.
+#define REFINE_RATIO 2.0
+
+// Mirrors sylva_optics::surface::refine_back (false stands for None): how far back along the ray
+// a hit at x = o + d t is intersected again, when x is too coarse for offset_origin.
+bool refine_back(vec3 o, float t, vec3 x, out float back) {
+    float reach = max(max(abs(o.x), abs(o.y)), abs(o.z)) + t;
+    back = 0.0;
+    if (reach <= REFINE_RATIO * (1.0 + max(max(abs(x.x), abs(x.y)), abs(x.z)))) {
+        return false;
+    }
+    back = OFFSET_SCALE * (1.0 + reach);
+    return back < t;
+}
+
 // Mirrors sylva_optics::surface::facing_normal.
 vec3 facing_normal(vec3 n_geom, vec3 d) {
     return dot(n_geom, d) > 0.0 ? -n_geom : n_geom;

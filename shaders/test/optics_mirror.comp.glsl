@@ -135,4 +135,7 @@ void main() {
         put_v(77u, cok ? cs : vec3(0.0));
         put_u(80u, cok ? 1u : 0u);
     }
+    float back;
+    put_u(81u, refine_back(cam.position, 100.0 * u1, p, back) ? 1u : 0u);
+    put_f(82u, back);
 }

@@ -117,8 +117,36 @@ pub const OFFSET_SCALE: f32 = 2e-6;
 /// along `n` by OFFSET_SCALE · (1 + max |coordinate|) metres (about 0.2 mm at 100 m from the
 /// origin, well above `f32` rounding there). Rays then start at t = 0.
 pub fn offset_origin(x: Vec3, n: Vec3) -> Vec3 {
-    let m = x.x.abs().max(x.y.abs()).max(x.z.abs());
-    x + n * (OFFSET_SCALE * (1.0 + m))
+    x + n * (OFFSET_SCALE * (1.0 + max_abs(x)))
+}
+
+/// Above this ratio of a hit's reach |o|∞ + t to 1 + |x|∞, the point x = o + d·t is re-intersected
+/// ([`refine_back`]).
+pub const REFINE_RATIO: f32 = 2.0;
+
+/// How far back along the ray a hit at `x = o + d·t` is re-intersected, or `None` when `x` is
+/// already as precise as [`offset_origin`] needs.
+///
+/// The rounding error of `x` grows with the ray's reach |o|∞ + t (`t` is an `f32` distance),
+/// while the origin offset covers only a few f32 ulps of |x|∞. After a long ray ends near the
+/// local origin (a nadir ray falling 1000 m from the top of a tall prism to the ground at
+/// (0.5, 0.5, 0)), x lies up to ulp(1000 m) = 6e-5 m from the surface, beyond the 3e-6 m offset,
+/// and the next ray starts behind the surface. So when the reach exceeds [`REFINE_RATIO`] ·
+/// (1 + |x|∞), the tracer intersects again from `x − d·back` over `(0, 2·back]`, where
+/// `back` = OFFSET_SCALE · (1 + reach) clears that error; the new point's error is then of the
+/// order of |x|∞'s own rounding (docs/PHYSICS_CHOICES.md, "Tracing inside the periodic prism").
+pub fn refine_back(o: Vec3, t: f32, x: Vec3) -> Option<f32> {
+    let reach = max_abs(o) + t;
+    if reach <= REFINE_RATIO * (1.0 + max_abs(x)) {
+        return None;
+    }
+    let back = OFFSET_SCALE * (1.0 + reach);
+    (back < t).then_some(back)
+}
+
+/// The largest absolute coordinate.
+fn max_abs(v: Vec3) -> f32 {
+    v.x.abs().max(v.y.abs()).max(v.z.abs())
 }
 
 /// The facing normal: the unit geometric normal `n_geom` flipped toward the incoming ray, whose
@@ -177,6 +205,41 @@ mod tests {
         let mean = s1 / m as f64;
         let se = ((s2 / m as f64 - mean * mean) / m as f64).sqrt();
         assert!((mean - 2.0 / 3.0).abs() < 4.0 * se, "mean {mean} se {se}");
+    }
+
+    #[test]
+    fn only_a_hit_reached_from_far_is_refined_and_back_clears_its_rounding() {
+        // Rays whose reach is within twice 1 + |x|∞: x is as precise as its offset.
+        assert_eq!(
+            refine_back(Vec3::new(15.0, 5.0, 10.0), 10.0, Vec3::new(15.0, 5.0, 0.0)),
+            None
+        );
+        assert_eq!(
+            refine_back(
+                Vec3::new(900.0, 0.0, 30.0),
+                30.0,
+                Vec3::new(900.0, 0.0, 0.0)
+            ),
+            None
+        );
+        // A ray from 30 m up to the ground 5 m from the origin is not (CPU trace tests:
+        // self-shadowing starts near a reach of 9 · (1 + |x|∞)).
+        assert!(refine_back(Vec3::new(5.0, 5.0, 30.0), 30.0, Vec3::new(5.0, 5.0, 0.0)).is_some());
+        // A nadir ray falling 1006 m to the ground near the origin: x may be ulp(1006) = 6.1e-5
+        // off, far more than its offset there (2e-6 · 1.5 = 3e-6), so it is refined from
+        // farther back than that.
+        let back = refine_back(
+            Vec3::new(0.5, 0.5, 1006.0),
+            1006.0,
+            Vec3::new(0.5, 0.5, 0.0),
+        )
+        .expect("refined");
+        assert!(back > 8.0 * 6.1e-5 && back < 0.01, "{back}");
+        // Never from behind the ray's own origin.
+        assert_eq!(
+            refine_back(Vec3::new(1e4, 0.0, 0.0), 1e-6, Vec3::ZERO),
+            None
+        );
     }
 
     #[test]

@@ -20,8 +20,8 @@
 //! `Pinhole::ray_dir(pixel % 40, (pixel / 40) % 20, u1, u2)`; 59–62 df = `Fisheye::ray_dir(pixel
 //! % 24, (pixel / 7) % 24, u1, u2)` (direction, ok); 63–64 `pixel_axis_angle` of that pixel
 //! (angle, ok); 65–68 periodic and 69–72 open `camera_start(position, dp)` (point, ok); when df
-//! exists, 73–76 periodic and 77–80 open `camera_start(position, df)`. Points and directions
-//! of a `None` are 0.
+//! exists, 73–76 periodic and 77–80 open `camera_start(position, df)`; 81–82
+//! `refine_back(position, 100 u1, p)` (refined, back). Points and directions of a `None` are 0.
 
 use crate::buffer::BufferDesc;
 use crate::device::{Context, DeviceSelector};

@@ -11,8 +11,8 @@ use sylva_optics::estimator::roulette;
 use sylva_optics::rng::{pcg_hash, seed_key, Rng};
 use sylva_optics::sensor::{camera_start, ortho_start, Fisheye, OrthoGrid, Pinhole};
 use sylva_optics::surface::{
-    choose_lobe, facing_normal, offset_origin, reflect_probability, sample_cosine, sun_bsdf, Lobe,
-    Optics,
+    choose_lobe, facing_normal, offset_origin, refine_back, reflect_probability, sample_cosine,
+    sun_bsdf, Lobe, Optics,
 };
 use sylva_optics::{frame, MAX_BANDS};
 use sylva_vk::mirror::{evaluate_optics_mirror, CASE_WORDS, RESULT_WORDS};
@@ -286,6 +286,13 @@ fn glsl_mirror_matches_sylva_optics() {
         }
         close3("dir", i, out, 51, frame::dir(u1 * 1.5, u2 * 6.0), tol);
         check_cameras(i, c, out);
+        match refine_back(c.cam.position, 100.0 * u1, c.p) {
+            Some(back) => {
+                assert_eq!(out[81], 1, "case {i} refine_back");
+                close("refine_back", i, f(out, 82), back, 1e-6);
+            }
+            None => assert_eq!(out[81], 0, "case {i} refine_back"),
+        }
     }
     // The cases reach every branch of the camera functions.
     let count = |k: usize| results.iter().filter(|o| o[k] == 1).count();
@@ -294,6 +301,7 @@ fn glsl_mirror_matches_sylva_optics() {
         (64, "fisheye pixels inside the circle"),
         (68, "periodic camera starts"),
         (72, "open camera starts"),
+        (81, "refined hits"),
     ] {
         let c = count(k);
         assert!(
