@@ -129,6 +129,27 @@ fn perspective_with_look_and_up() {
 }
 
 #[test]
+fn a_look_and_up_of_any_size_are_directions() {
+    // 1e300 overflows f64 when squared and f32 when converted: the directions are scaled to a
+    // largest component of 1 first, so they mean what [0, 1, -1] and [0, 0, 1] mean.
+    let exp = load(
+        "  oblique:
+    perspective: {position: [0, 0, 50], look: [0, 1e300, -1e300], up: [0, 0, 1e-300], fov: 40, pixels: [10, 10]}
+    spp: 1
+",
+    );
+    let SensorKind::Perspective { look, up, .. } = exp.sensors[0].kind else {
+        panic!()
+    };
+    assert_eq!((look, up), ([0.0, 1.0, -1.0], [0.0, 0.0, 1.0]));
+    let v = &exp.sensors[0].views[0];
+    assert!(
+        close(v.zenith_deg, 45.0) && close(v.azimuth_deg, 180.0),
+        "{v:?}"
+    );
+}
+
+#[test]
 fn perspective_from_a_target_distance_and_angles() {
     let exp = load(
         "  frame:

@@ -291,6 +291,15 @@ pub fn build_with(grammar: &Grammar, p: &CornParams, seed: u64) -> Result<CornPl
     if let Some(target_area) = p.target_leaf_area_m2 {
         let (area, _) = leaf_stats(&mesh, p.leaf_material);
         width *= target_area / area;
+        // The area is reached by widening the leaves: a width beyond what the scene's geometry
+        // holds is refused here, at the corn's key, not as geometry out of reach later.
+        sylva_scene::range::SIZE.check(width).map_err(|m| {
+            Error::Invalid(format!(
+                "corn: a leaf area of {target_area:.3e} m² per plant needs leaves {width:.3e} m \
+                 wide (the plant's leaves have {area:.3} m² at width {} m): {m}",
+                p.leaf_width_m
+            ))
+        })?;
         mesh = b.mesh(insertion, stem, width)?;
     }
     let (leaf_area_m2, mean_inclination_deg) = leaf_stats(&mesh, p.leaf_material);

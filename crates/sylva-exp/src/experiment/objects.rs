@@ -144,7 +144,7 @@ impl Validator<'_> {
         }
         ok &= self.size(&format!("{key}.crown_diameter"), t.crown_diameter);
         ok &= self.positive(&format!("{key}.lai"), t.lai);
-        ok &= self.non_negative(&format!("{key}.trunk_diameter"), t.trunk_diameter);
+        ok &= self.size_or_zero(&format!("{key}.trunk_diameter"), t.trunk_diameter);
         let has_trunk = t.trunk_diameter > 0.0 && t.crown_base > 0.0;
         if has_trunk && t.materials.trunk.is_none() {
             self.err(
@@ -210,18 +210,21 @@ impl Validator<'_> {
         };
         let leaf_length = pos(self, "leaf_length", c.leaf_length, d.leaf_length_m);
         let leaf_width = pos(self, "leaf_width", c.leaf_width, d.leaf_width_m);
-        let mut nonneg = |v: &mut Self, field: &str, x: Option<f64>, default: f64| -> f64 {
+        // Non-negative angles (degrees) under the angle rule.
+        let mut nonneg_angle = |v: &mut Self, field: &str, x: Option<f64>, default: f64| -> f64 {
             let x = x.unwrap_or(default);
-            ok &= v.non_negative(&format!("{key}.{field}"), x);
+            let path = format!("{key}.{field}");
+            ok &= v.non_negative(&path, x) && v.angle(&path, x);
             x
         };
-        let curvature = nonneg(self, "curvature", c.curvature, d.curvature_deg);
-        let stem_diameter = nonneg(self, "stem_diameter", c.stem_diameter, d.stem_diameter_m);
-        let azimuth_jitter = nonneg(self, "azimuth_jitter", c.azimuth_jitter, 10.0);
+        let curvature = nonneg_angle(self, "curvature", c.curvature, d.curvature_deg);
+        let azimuth_jitter = nonneg_angle(self, "azimuth_jitter", c.azimuth_jitter, 10.0);
+        let stem_diameter = c.stem_diameter.unwrap_or(d.stem_diameter_m);
+        ok &= self.size_or_zero(&format!("{key}.stem_diameter"), stem_diameter);
         let size_jitter = c.size_jitter.unwrap_or(0.05);
         ok &= self.within(&format!("{key}.size_jitter"), size_jitter, 0.0, 1.0, true);
         let phyllotaxy = c.phyllotaxy.unwrap_or(d.phyllotaxy_deg);
-        ok &= self.finite(&format!("{key}.phyllotaxy"), phyllotaxy);
+        ok &= self.angle(&format!("{key}.phyllotaxy"), phyllotaxy);
         let incl_key = format!("{key}.mean_inclination");
         if self.finite(&incl_key, c.mean_inclination)
             && !(c.mean_inclination > 0.0 && c.mean_inclination < 90.0)
@@ -250,8 +253,8 @@ impl Validator<'_> {
                 let ps = t.plant_spacing.or(rows_cell.map(|c| c[1]));
                 match (rw, ps) {
                     (Some(rw), Some(ps)) => {
-                        ok &= self.positive(&format!("{tkey}.row_width"), rw);
-                        ok &= self.positive(&format!("{tkey}.plant_spacing"), ps);
+                        ok &= self.size(&format!("{tkey}.row_width"), rw);
+                        ok &= self.size(&format!("{tkey}.plant_spacing"), ps);
                         target_lai = Some((t.value, [rw, ps]));
                         Some(t.value * rw * ps)
                     }

@@ -58,11 +58,32 @@ fn direction_label(zenith: f64, azimuth: f64) -> String {
 }
 
 impl Validator<'_> {
-    fn vec3(&mut self, path: &str, v: &[f64; 3]) -> Option<DVec3> {
+    /// A direction (`look`, `up`): finite components, scaled so that the largest is ±1 (a
+    /// direction of any size, 1e300 included, keeps its digits through normalising and f32);
+    /// `None` after reporting, and the zero vector as it is (the caller refuses it).
+    fn direction(&mut self, path: &str, v: &[f64; 3]) -> Option<DVec3> {
         let mut ok = true;
         for (i, x) in v.iter().enumerate() {
             ok &= self.finite(&format!("{path}[{i}]"), *x);
         }
+        let d = DVec3::from_array(*v);
+        let m = d.abs().max_element();
+        ok.then(|| if m > 0.0 { d / m } else { d })
+    }
+
+    /// A point in world coordinates (a camera's `target` or `look_at`), under the world range
+    /// rules ([`Validator::world_point`]).
+    fn point(&mut self, path: &str, v: &[f64; 3]) -> Option<DVec3> {
+        self.world_point(path, v).then(|| DVec3::from_array(*v))
+    }
+
+    /// A camera's `position`: x and y under [`sylva_scene::range::WORLD_XY`], z finite. A
+    /// camera may be higher than any ground; how far from the tile it may be is the local
+    /// rule's, checked with the pass (`sylva_scene::local`: within 16384 m of the origin).
+    fn camera_position(&mut self, path: &str, v: &[f64; 3]) -> Option<DVec3> {
+        let ok = self.world_xy(&format!("{path}[0]"), v[0])
+            & self.world_xy(&format!("{path}[1]"), v[1])
+            & self.finite(&format!("{path}[2]"), v[2]);
         ok.then(|| DVec3::from_array(*v))
     }
 
@@ -150,7 +171,7 @@ impl Validator<'_> {
                 ok &= self.not_here(key, "distance", p.distance.is_some(), why);
                 ok &= self.not_here(key, "zenith", p.zenith.is_some(), why);
                 ok &= self.not_here(key, "azimuth", p.azimuth.is_some(), why);
-                let pos_v = self.vec3(&format!("{key}.position"), &pos);
+                let pos_v = self.camera_position(&format!("{key}.position"), &pos);
                 let look = match (p.look, p.look_at) {
                     (Some(_), Some(_)) => {
                         self.err(key, "give `look` or `look_at`, not both");
@@ -162,7 +183,7 @@ impl Validator<'_> {
                     }
                     (Some(l), None) => {
                         let lkey = format!("{key}.look");
-                        self.vec3(&lkey, &l).and_then(|d| {
+                        self.direction(&lkey, &l).and_then(|d| {
                             if d.length() > 0.0 {
                                 Some((d, lkey))
                             } else {
@@ -173,7 +194,7 @@ impl Validator<'_> {
                     }
                     (None, Some(t)) => {
                         let lkey = format!("{key}.look_at");
-                        let t = self.vec3(&lkey, &t);
+                        let t = self.point(&lkey, &t);
                         match (t, pos_v) {
                             (Some(t), Some(pv)) if t == pv => {
                                 self.err(&lkey, "the point looked at is the camera's position");
@@ -195,9 +216,9 @@ impl Validator<'_> {
                 let why = "belongs to the `position` form; with `target` the camera looks at it";
                 ok &= self.not_here(key, "look", p.look.is_some(), why);
                 ok &= self.not_here(key, "look_at", p.look_at.is_some(), why);
-                let t = self.vec3(&format!("{key}.target"), &t);
+                let t = self.point(&format!("{key}.target"), &t);
                 let distance = match p.distance {
-                    Some(d) => self.positive(&format!("{key}.distance"), d).then_some(d),
+                    Some(d) => self.size(&format!("{key}.distance"), d).then_some(d),
                     None => {
                         self.err(key, "missing `distance` (m, from the target to the camera)");
                         None
@@ -231,7 +252,7 @@ impl Validator<'_> {
         let (up, up_path) = match p.up {
             Some(u) => {
                 let upath = format!("{key}.up");
-                let v = self.vec3(&upath, &u)?;
+                let v = self.direction(&upath, &u)?;
                 if v.length() == 0.0 {
                     self.err(&upath, "the up direction must not be zero");
                     return None;
@@ -242,8 +263,8 @@ impl Validator<'_> {
         };
         let f = look.normalize();
         if f.cross(up.normalize()).length() < 1e-4 {
-            let what = if p.up.is_some() {
-                format!("the up direction {:?}", up.to_array())
+            let what = if let Some(u) = p.up {
+                format!("the up direction {u:?}")
             } else {
                 "the default up direction (north, [0, 1, 0])".into()
             };
@@ -329,7 +350,7 @@ impl Validator<'_> {
             None => ((f.fov / 20.0).ceil() as u32).clamp(1, MAX_FISHEYE_RINGS),
         };
         let pkey = format!("{key}.position");
-        let pos = self.vec3(&pkey, &f.position);
+        let pos = self.camera_position(&pkey, &f.position);
         ok &= pos.is_some_and(|p| self.camera_height(&pkey, p, ground));
         if !ok {
             return None;

@@ -31,6 +31,26 @@ impl Validator<'_> {
         self.finite(path, v) && self.in_range(path, v, range::LENGTH)
     }
 
+    /// A size that may be 0 (a trunk or stem diameter, m; 0 for none): non-negative, and a
+    /// positive one within [`range::SIZE`].
+    pub(crate) fn size_or_zero(&mut self, path: &str, v: f64) -> bool {
+        self.non_negative(path, v) && (v == 0.0 || self.in_range(path, v, range::SIZE))
+    }
+
+    /// An angle in degrees: within [`range::ANGLE_DEG`].
+    pub(crate) fn angle(&mut self, path: &str, v: f64) -> bool {
+        self.finite(path, v) && self.in_range(path, v, range::ANGLE_DEG)
+    }
+
+    /// A world point `[x, y, z]` at `path` (a camera position, a point looked at): x and y
+    /// within [`range::WORLD_XY`], z within [`range::WORLD_Z`], each reported at its index.
+    pub(crate) fn world_point(&mut self, path: &str, v: &[f64; 3]) -> bool {
+        let mut ok = self.world_xy(&format!("{path}[0]"), v[0]);
+        ok &= self.world_xy(&format!("{path}[1]"), v[1]);
+        let zkey = format!("{path}[2]");
+        ok & (self.finite(&zkey, v[2]) && self.in_range(&zkey, v[2], range::WORLD_Z))
+    }
+
     /// A world x or y coordinate (m): within [`range::WORLD_XY`].
     pub(crate) fn world_xy(&mut self, path: &str, v: f64) -> bool {
         self.finite(path, v) && self.in_range(path, v, range::WORLD_XY)
