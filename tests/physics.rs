@@ -359,14 +359,14 @@ sensors:
 #[test]
 fn a_canopy_lifted_by_whole_shadow_periods_over_a_periodic_ground_keeps_its_brf() {
     // Issue 18: black crowns (ρ = τ = 0) over a Lambertian ground on a 20 m periodic tile, sun
-    // at 45° zenith from the east (azimuth 90°, all direct), nadir view. The BRF is ρ_ground ·
-    // P(a ground point seen at nadir is sunlit), and the crowns' shadow falls h · tan 45° = h
-    // west of them. Lifting the crowns by 1000 or 2000 m (50 or 100 tile periods) moves the
-    // shadows by whole periods: the periodic scene the sun sees is the same, so the BRF must be
-    // (other lifts move the shadows against the gaps and change it, physically). Before the
-    // hit-point refinement the 1000 m nadir rays' ground points lay ulp(1000 m) off the ground,
-    // beyond the origin offset near the tile's corner, and shadowed themselves: 0.0715 and
-    // 0.0315 for 0.0735.
+    // at 45° zenith from the east (azimuth 90°, all direct), a nadir and a 45° north view. The
+    // BRF is ρ_ground · P(a ground point seen is sunlit); the crowns' shadow falls h · tan 45° = h
+    // west of them and the north view sees them shifted h north. Lifting the crowns by 500 or
+    // 1000 m (25 or 50 tile periods) moves both by whole periods: the periodic scene the sun and
+    // the view see is the same, so the BRF must be (other lifts move the shadows against the
+    // gaps and change it, physically). Before the hit-point refinement the CPU's ground points
+    // under 1000 m of prism lay up to ulp(1000 m) off the ground, beyond the origin offset near
+    // the tile's corner, and shadowed themselves: nadir 0.0600 for 0.0760 at 1004 m.
     let yaml = |lift: f64| {
         format!(
             "seed: 5
@@ -409,7 +409,7 @@ sensors:
             [brf(&out, 0, 0), brf(&out, 1, 0)]
         };
         let low = run(4.0, r.as_mut());
-        for lift in [1004.0, 2004.0] {
+        for lift in [504.0, 1004.0] {
             let high = run(lift, r.as_mut());
             for (v, ((m0, s0), (m, s))) in low.iter().zip(high).enumerate() {
                 // Not black: the sunlit ground seen between the crowns.

@@ -677,3 +677,57 @@ fn the_sensor_cases_of_the_bad_input_corpus_fail_validation() {
         }
     }
 }
+
+/// The periodic wrap budget (4096 side crossings per ray): crowns lifted 5000 m over a 2 m tile
+/// need 4336 crossings for a shadow ray toward a sun at 60° and cut 43 % of the diffuse
+/// directions, so the pass is refused at the sun's zenith and at the extent, with their lines;
+/// the same crowns 1000 m over a 20 m tile need 87 and cut 0.03 %, and pass.
+#[test]
+fn a_prism_too_tall_for_the_wrap_budget_is_refused_at_the_sun_and_the_extent() {
+    let yaml = |side: u32, lift: u32| {
+        format!(
+            "scene:
+  extent: [[0, {side}], [0, {side}]]
+  boundary: periodic
+  ground: {{material: soil}}
+  objects:
+    - name: crown
+      leaf_cloud:
+        shape: {{sphere: {{radius: 0.5}}}}
+        offset: [0, 0, {lift}]
+        leaf: {{shape: disc, radius: 0.1, lad: spherical}}
+        lai: 1
+        material: soil
+      placement: {{at: [[1, 1]]}}
+materials: {{soil: {{optics: {{red: {{reflectance: 0.2, transmittance: 0.1}}}}}}}}
+bands: {{red: {{direct_fraction: 0.8}}}}
+illumination: {{sun: {{zenith: 60, azimuth: 0}}}}
+sensors:
+  nadir: {{orthographic: {{zenith: 0, resolution: 1}}, spp: 1}}
+"
+        )
+    };
+    let check = |side, lift| {
+        let exp = from_str(&yaml(side, lift), Path::new("/nowhere/exp.yaml")).expect("valid");
+        let scene = exp.build_scene().expect("scene");
+        exp.check_render(&scene, None)
+    };
+    match check(2, 5000) {
+        Err(Error::Invalid(d)) => {
+            let got: Vec<(usize, &str)> = d.0.iter().map(|d| (d.line, d.path.as_str())).collect();
+            assert_eq!(
+                got,
+                [(16, "illumination.sun.zenith"), (2, "scene.extent")],
+                "{d:?}"
+            );
+            assert!(d.0[0].message.contains("cross its sides 433"), "{}", d.0[0]);
+            assert!(
+                d.0[1].message.contains("% of diffuse directions"),
+                "{}",
+                d.0[1]
+            );
+        }
+        other => panic!("expected the wrap budget to refuse it, got {other:?}"),
+    }
+    assert!(check(20, 1000).is_ok());
+}

@@ -87,6 +87,34 @@ impl Prism {
         )
     }
 
+    /// The side-face crossings of a periodic ray along unit `d` that rises or falls through the
+    /// prism's whole height, on average over its start: h · (|d.x| / w_x + |d.y| / w_y) / |d.z|
+    /// (a level ray: infinite). A ray that needs more than [`MAX_WRAPS`] is cut: declared
+    /// escaped or lost where it should have met a surface.
+    pub fn crossings(&self, d: Vec3) -> f64 {
+        let (wx, wy, h) = self.sides();
+        let across = (d.x as f64).abs() / wx + (d.y as f64).abs() / wy;
+        if across == 0.0 {
+            return 0.0;
+        }
+        h * across / (d.z as f64).abs()
+    }
+
+    /// The fraction of cosine-weighted directions about the vertical (how surfaces scatter)
+    /// that [`Prism::crossings`] cuts at the worst azimuth: those below the zenith θc with
+    /// tan θc = MAX_WRAPS / (h · √(1/w_x² + 1/w_y²)), a fraction cos² θc = 1 / (1 + tan² θc).
+    pub fn cut_fraction(&self) -> f64 {
+        let (wx, wy, h) = self.sides();
+        let tan_c = MAX_WRAPS as f64 / (h * (1.0 / (wx * wx) + 1.0 / (wy * wy)).sqrt());
+        1.0 / (1.0 + tan_c * tan_c)
+    }
+
+    /// The side widths and the height (m).
+    fn sides(&self) -> (f64, f64, f64) {
+        let w = |r: [f32; 2]| r[1] as f64 - r[0] as f64;
+        (w(self.x), w(self.y), w(self.z))
+    }
+
     /// Whether `p` lies inside the prism's footprint (closed interval).
     pub fn contains_xy(&self, p: Vec3) -> bool {
         p.x >= self.x[0] && p.x <= self.x[1] && p.y >= self.y[0] && p.y <= self.y[1]
@@ -140,6 +168,41 @@ mod tests {
         assert_eq!(p, Vec3::new(0.0, 3.0, 1.0));
         let p = P.wrap_through(Vec3::new(4.0, 0.0, 1.0), -Vec3::Y, 1);
         assert_eq!(p, Vec3::new(4.0, 20.0, 1.0));
+    }
+
+    #[test]
+    fn crossings_count_the_side_faces_a_ray_passes_through_the_height() {
+        // 5 m up at 45° along x over a 10 m side: 0.5 crossings.
+        let d = Vec3::new(1.0, 0.0, 1.0).normalize();
+        assert!((P.crossings(d) - 0.5).abs() < 1e-6, "{}", P.crossings(d));
+        assert_eq!(P.crossings(Vec3::Z), 0.0);
+        assert!(P.crossings(Vec3::X).is_infinite());
+        // A 20 m tile under a 1000 m prism: cut are the directions beyond θc, tan θc =
+        // 4096 / (1000 √2 / 20) at the worst azimuth (45°), cos² θc = 3.0e-4 of them.
+        let tall = Prism {
+            x: [0.0, 20.0],
+            y: [0.0, 20.0],
+            z: [-1.0, 999.0],
+        };
+        let f = tall.cut_fraction();
+        assert!((f - 2.98e-4).abs() < 1e-6, "{f}");
+        let theta_c = (1.0 - f).sqrt().acos() as f32; // cos θc = √f, so sin θc = √(1 − f)
+        let theta_c = std::f32::consts::FRAC_PI_2 - theta_c;
+        let at = |th: f32| {
+            let s = th.sin() * std::f32::consts::FRAC_1_SQRT_2;
+            tall.crossings(Vec3::new(s, s, th.cos()))
+        };
+        assert!(at(theta_c * 0.999) < MAX_WRAPS as f64 && at(theta_c * 1.001) > MAX_WRAPS as f64);
+        // A 10 km prism over it cuts 2.9 % of diffuse directions.
+        let taller = Prism {
+            z: [-1.0, 9999.0],
+            ..tall
+        };
+        assert!(
+            (taller.cut_fraction() - 0.0289).abs() < 1e-4,
+            "{}",
+            taller.cut_fraction()
+        );
     }
 
     #[test]
