@@ -224,16 +224,25 @@ pub enum Response {
 
 impl Response {
     /// Where the response is not 0 (nm): the box, or from the last zero sample before the
-    /// first positive one to the first zero sample after the last positive one.
+    /// first positive one to the first zero sample after the last positive one. A table with
+    /// no positive value (which [`Bounds::NonNegative`] refuses, but [`Bounds::UnitInterval`]
+    /// takes) is 0 everywhere: its support is the whole table, over which
+    /// [`Response::band_mean`] then finds the weights integrate to 0.
     pub fn support_nm(&self) -> [f64; 2] {
         match self {
             Response::Box { range_um } => [range_um[0] * 1000.0, range_um[1] * 1000.0],
             Response::Table(s) => {
                 let v = s.values();
                 let w = s.wavelengths_nm();
-                let first = v.iter().position(|&x| x > 0.0).expect("a positive value");
-                let last = v.iter().rposition(|&x| x > 0.0).expect("a positive value");
-                [w[first.saturating_sub(1)], w[(last + 1).min(w.len() - 1)]]
+                match (
+                    v.iter().position(|&x| x > 0.0),
+                    v.iter().rposition(|&x| x > 0.0),
+                ) {
+                    (Some(first), Some(last)) => {
+                        [w[first.saturating_sub(1)], w[(last + 1).min(w.len() - 1)]]
+                    }
+                    _ => s.range_nm(),
+                }
             }
         }
     }
@@ -522,6 +531,24 @@ mod tests {
 
     fn spec(nm: &[f64], v: &[f64]) -> Spectrum {
         Spectrum::new(nm.to_vec(), v.to_vec(), Bounds::NonNegative).unwrap()
+    }
+
+    #[test]
+    fn a_zero_table_as_a_response_has_the_table_as_support_and_no_band_mean() {
+        // Fuzz (spectrum_csv): `wavelength_nm,r` with only zeros parses as a reflectance, and
+        // `support_nm` of it as a response panicked (`expect("a positive value")`).
+        let s = Spectrum::parse_csv(
+            "\u{feff}wavelength_nm,r\n650,0\n700,0\n",
+            Bounds::UnitInterval,
+        )
+        .unwrap();
+        let r = Response::Table(s.clone());
+        assert_eq!(r.support_nm(), [650.0, 700.0]);
+        let e = r.band_mean(&s, Some(solar_spectrum())).unwrap_err();
+        assert!(e.contains("integrate to 0"), "{e}");
+        assert!(
+            Spectrum::parse_csv("wavelength_nm,r\n650,0\n700,0\n", Bounds::NonNegative).is_err()
+        );
     }
 
     #[test]
