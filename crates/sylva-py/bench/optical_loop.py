@@ -32,14 +32,17 @@ def experiment_text(resolution: float, spp: int) -> str:
     return text.replace("spp: 1\n", f"spp: {spp}\n")
 
 
-def python_loop(path: Path, values, threads) -> float:
+def python_loop(path: Path, values, threads, frame: bool = False) -> float:
     exp = sylva.Experiment.from_yaml(path)
     session = sylva.Session("cpu", threads=threads)
     t = time.perf_counter()
     for v in values:
         exp[KEY] = float(v)
         r = session.run(exp)
-        r.summary  # the DataFrame, as a retrieval loop reads it
+        if frame:
+            r.summary  # the whole DataFrame
+        else:
+            r.value("nadir", "nir")  # the one number a retrieval loop compares
     seconds = time.perf_counter() - t
     assert r.metadata["cache"]["scene_builds"] == 1
     return seconds
@@ -104,9 +107,10 @@ def main():
         tmp = Path(tmp)
         path = tmp / "optical.yaml"
         path.write_text(experiment_text(a.resolution, a.spp))
-        py, pysweep, cli = [], [], []
+        py, pyframe, pysweep, cli = [], [], [], []
         for k in range(a.repeats):
             py.append(python_loop(path, values, a.threads))
+            pyframe.append(python_loop(path, values, a.threads, frame=True))
             pysweep.append(python_sweep(path, values, a.threads))
             cli.append(cli_sweep(Path(a.cli), path, values, tmp / f"sweep-{k}", a.threads))
         tiny = tmp / "tiny.yaml"
@@ -117,12 +121,16 @@ def main():
           f"{a.points} points, {px} px, {a.spp} spp, CPU backend")
     print(f"python loop: best {min(py):.3f} s ({min(py) / a.points * 1e3:.2f} ms/point), "
           f"all {', '.join(f'{s:.3f}' for s in py)}")
+    print(f"python loop, reading the summary DataFrame: best {min(pyframe):.3f} s "
+          f"({min(pyframe) / a.points * 1e3:.2f} ms/point), "
+          f"all {', '.join(f'{s:.3f}' for s in pyframe)}")
     print(f"sylva.sweep: best {min(pysweep):.3f} s "
           f"({min(pysweep) / a.points * 1e3:.2f} ms/point), "
           f"all {', '.join(f'{s:.3f}' for s in pysweep)}")
     print(f"sylva sweep: best {min(cli):.3f} s ({min(cli) / a.points * 1e3:.2f} ms/point), "
           f"all {', '.join(f'{s:.3f}' for s in cli)}")
-    print(f"python loop / cli: {min(py) / min(cli):.3f}; "
+    print(f"python loop / cli: {min(py) / min(cli):.3f} "
+          f"(with the DataFrame {min(pyframe) / min(cli):.3f}); "
           f"sylva.sweep / cli: {min(pysweep) / min(cli):.3f}; load average "
           f"{os.getloadavg()[0]:.1f}")
     print(f"tiny render (16 px, 1 spp), medians of 500 calls: edit (set + validate) "

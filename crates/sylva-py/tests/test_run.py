@@ -36,6 +36,26 @@ def test_summary_equals_the_cli_summary_csv(cli_and_python):
     assert set(result.summary.quantity) == {"brf", "bt", "da"}
 
 
+def test_value_reads_one_summary_row(cli_and_python):
+    """`Result.value` gives exactly the summary DataFrame's row, and refuses an ambiguous or
+    unknown selection by naming what matches."""
+    _, result = cli_and_python
+    df = result.summary
+    for r in df.itertuples():
+        got = result.value(r.sensor, r.band, r.quantity, r.view_zenith, r.view_azimuth,
+                           stderr=True)
+        assert got == (r.value, r.stderr) or (math.isnan(r.stderr) and got[0] == r.value)
+    one = df.iloc[0]
+    matching = df[(df.sensor == one.sensor) & (df.band == one.band)]
+    if len(matching) == 1:
+        assert result.value(one.sensor, one.band) == one.value
+    else:
+        with pytest.raises(KeyError, match=f"{len(matching)} summary rows match"):
+            result.value(one.sensor, one.band)
+    with pytest.raises(KeyError, match="0 summary rows match"):
+        result.value(one.sensor, "no-such-band")
+
+
 def test_summary_is_bit_for_bit_the_cli_sweep_table(tiny, cli):
     """`sylva sweep` writes its table with round-trip precision: a one-point sweep of the
     same file gives exactly the Python run's values."""

@@ -138,7 +138,8 @@ def _table(columns) -> "Any":
 class Result:
     """The result of `Experiment.run`.
 
-    - `summary`: pandas DataFrame with `summary.csv`'s columns;
+    - `summary`: pandas DataFrame with `summary.csv`'s columns; `value(sensor, band, ...)`
+      one of its values without building it;
     - `images`: dict image sensor -> xarray.Dataset, every channel of its EXR files:
       `value` (BRF in reflective bands, brightness temperature in K in thermal ones) and
       `stderr` with dims (view, band, y, x); thermal bands' `radiance`, `radiance_stderr` and
@@ -156,6 +157,7 @@ class Result:
 
     def __init__(self, native: Any):
         self._native = native
+        self._rows = None
         self._summary = None
         self._images = None
         self._brf = None
@@ -167,9 +169,34 @@ class Result:
         if self._summary is None:
             import pandas as pd
 
-            cols = self._native.summary()
+            if self._rows is None:
+                self._rows = self._native.summary()
+            cols = self._rows
             self._summary = pd.DataFrame({c: cols[c] for c in _sylva.SUMMARY_COLUMNS})
         return self._summary
+
+    def value(self, sensor: str, band: str, quantity: str | None = None,
+              view_zenith: float | None = None, view_azimuth: float | None = None,
+              stderr: bool = False):
+        """The one summary row's value (with `stderr=True`: `(value, stderr)`) of `sensor` and
+        `band`, narrowed by `quantity` and the view's angles where the sensor has several;
+        raises KeyError naming the rows that match when none or more than one does. Reads the
+        rows without building the `summary` DataFrame, which costs more than a small render in
+        a tight retrieval loop."""
+        if self._rows is None:
+            self._rows = self._native.summary()
+        rows = self._rows
+        want = {"sensor": sensor, "band": band, "quantity": quantity,
+                "view_zenith": view_zenith, "view_azimuth": view_azimuth}
+        hits = [i for i in range(len(rows["value"]))
+                if all(w is None or rows[c][i] == w for c, w in want.items())]
+        if len(hits) != 1:
+            found = [tuple(rows[c][i] for c in want) for i in hits]
+            given = {c: w for c, w in want.items() if w is not None}
+            raise KeyError(f"{len(hits)} summary rows match {given} "
+                           f"(sensor, band, quantity, view_zenith, view_azimuth): {found}")
+        i = hits[0]
+        return (rows["value"][i], rows["stderr"][i]) if stderr else rows["value"][i]
 
     @property
     def images(self) -> dict:
