@@ -5,7 +5,7 @@ mod common;
 
 use common::*;
 use sylva_render::{Band, BandKind, NoProgress, Renderer};
-use sylva_scene::{Boundary, Mesh, Scene};
+use sylva_scene::{Boundary, Scene};
 
 /// |got − want| ≤ 3 SE + floor, where `floor` covers f32 rounding of zero-variance estimates.
 fn assert_within(got: (f64, f64), want: f64, floor: f64, what: &str) {
@@ -82,23 +82,16 @@ fn bi_lambertian_sheet_matches_the_closed_form() {
         None,
     ));
     scene.add_flat_ground(0.0, soil);
-    let sheet = Mesh {
-        name: "sheet".into(),
-        positions: vec![
-            glam::Vec3::new(0.0, 0.0, 1.0),
-            glam::Vec3::new(10.0, 0.0, 1.0),
-            glam::Vec3::new(10.0, 10.0, 1.0),
-            glam::Vec3::new(0.0, 10.0, 1.0),
-        ],
-        // One triangle of each winding: the normal's sign must not matter.
-        triangles: vec![[0, 1, 2], [0, 3, 2]],
-        materials: vec![leaf, leaf],
-    };
-    let id = scene.add_mesh(sheet);
-    scene.instances.push(sylva_scene::Instance {
-        mesh: id,
-        transform: glam::Affine3A::IDENTITY,
-    });
+    // One triangle of each winding: the normal's sign must not matter.
+    add_rect(
+        &mut scene,
+        "sheet",
+        [0.0, 10.0],
+        [0.0, 10.0],
+        1.0,
+        leaf,
+        [[0, 1, 2], [0, 3, 2]],
+    );
     let spec = spec(
         vec![reflective("red", 0.8), reflective("nir", 0.9)],
         (35.0, 140.0),
@@ -233,22 +226,15 @@ fn thermal_sheet_through_a_tabulated_response_matches_the_closed_form_on_both() 
         Some((303.0, 280.0)),
     ));
     scene.add_flat_ground(0.0, soil);
-    let sheet = Mesh {
-        name: "sheet".into(),
-        positions: vec![
-            glam::Vec3::new(0.0, 0.0, 1.0),
-            glam::Vec3::new(10.0, 0.0, 1.0),
-            glam::Vec3::new(10.0, 10.0, 1.0),
-            glam::Vec3::new(0.0, 10.0, 1.0),
-        ],
-        triangles: vec![[0, 1, 2], [0, 3, 2]],
-        materials: vec![leaf, leaf],
-    };
-    let id = scene.add_mesh(sheet);
-    scene.instances.push(sylva_scene::Instance {
-        mesh: id,
-        transform: glam::Affine3A::IDENTITY,
-    });
+    add_rect(
+        &mut scene,
+        "sheet",
+        [0.0, 10.0],
+        [0.0, 10.0],
+        1.0,
+        leaf,
+        [[0, 1, 2], [0, 3, 2]],
+    );
     let b11 = Band {
         name: "B11".into(),
         range_um: Some(response.support_um()),
@@ -301,22 +287,15 @@ fn thermal_shadow_selects_the_shaded_temperature_through_the_boundary() {
     let soil = scene.add_material(material("soil", &[("tir", 0.0, 0.0)], Some((310.0, 290.0))));
     scene.add_flat_ground(0.0, soil);
     let roof_m = scene.add_material(material("roof", &[("tir", 0.0, 0.0)], Some((1.0, 1.0))));
-    let roof = Mesh {
-        name: "roof".into(),
-        positions: vec![
-            glam::Vec3::new(0.0, 0.0, 5.0),
-            glam::Vec3::new(3.0, 0.0, 5.0),
-            glam::Vec3::new(3.0, 10.0, 5.0),
-            glam::Vec3::new(0.0, 10.0, 5.0),
-        ],
-        triangles: vec![[0, 1, 2], [0, 2, 3]],
-        materials: vec![roof_m, roof_m],
-    };
-    let id = scene.add_mesh(roof);
-    scene.instances.push(sylva_scene::Instance {
-        mesh: id,
-        transform: glam::Affine3A::IDENTITY,
-    });
+    add_rect(
+        &mut scene,
+        "roof",
+        [0.0, 3.0],
+        [0.0, 10.0],
+        5.0,
+        roof_m,
+        [[0, 1, 2], [0, 2, 3]],
+    );
     let tir = Band {
         name: "tir".into(),
         range_um: Some(range),

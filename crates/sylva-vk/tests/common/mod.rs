@@ -91,6 +91,35 @@ pub fn ground_scene(boundary: Boundary, m: Material) -> Scene {
     scene
 }
 
+/// Adds a horizontal rectangle [x0, x1] × [y0, y1] at height `z` of one material, as two
+/// triangles `triangles` of the corners (x0,y0), (x1,y0), (x1,y1), (x0,y1), instanced once.
+pub fn add_rect(
+    scene: &mut Scene,
+    name: &str,
+    x: [f32; 2],
+    y: [f32; 2],
+    z: f32,
+    material: u32,
+    triangles: [[u32; 3]; 2],
+) {
+    let mesh = sylva_scene::Mesh {
+        name: name.into(),
+        positions: vec![
+            glam::Vec3::new(x[0], y[0], z),
+            glam::Vec3::new(x[1], y[0], z),
+            glam::Vec3::new(x[1], y[1], z),
+            glam::Vec3::new(x[0], y[1], z),
+        ],
+        triangles: triangles.to_vec(),
+        materials: vec![material, material],
+    };
+    let id = scene.add_mesh(mesh);
+    scene.instances.push(sylva_scene::Instance {
+        mesh: id,
+        transform: glam::Affine3A::IDENTITY,
+    });
+}
+
 /// A reflective band.
 pub fn reflective(name: &str, direct_fraction: f64) -> Band {
     Band {
