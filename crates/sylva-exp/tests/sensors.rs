@@ -103,6 +103,20 @@ fn perspective_with_position_and_look_at() {
     assert_eq!((s.spp, s.stderr_target), (8, None));
 }
 
+/// The first sensor is a perspective camera with look [0, 1, −1] and up [0, 0, 1], so its view's
+/// angles are those of the direction toward the camera: zenith 45, azimuth 180.
+fn assert_looks_north_45_down(exp: &sylva_exp::Experiment) {
+    let SensorKind::Perspective { look, up, .. } = exp.sensors[0].kind else {
+        panic!()
+    };
+    assert_eq!((look, up), ([0.0, 1.0, -1.0], [0.0, 0.0, 1.0]));
+    let v = &exp.sensors[0].views[0];
+    assert!(
+        close(v.zenith_deg, 45.0) && close(v.azimuth_deg, 180.0),
+        "{v:?}"
+    );
+}
+
 #[test]
 fn perspective_with_look_and_up() {
     let exp = load(
@@ -116,16 +130,7 @@ fn perspective_with_look_and_up() {
     spp: 1
 ",
     );
-    let SensorKind::Perspective { look, up, .. } = exp.sensors[0].kind else {
-        panic!()
-    };
-    assert_eq!((look, up), ([0.0, 1.0, -1.0], [0.0, 0.0, 1.0]));
-    // The view's angles are those of the direction toward the camera: zenith 45, azimuth 180.
-    let v = &exp.sensors[0].views[0];
-    assert!(
-        close(v.zenith_deg, 45.0) && close(v.azimuth_deg, 180.0),
-        "{v:?}"
-    );
+    assert_looks_north_45_down(&exp);
 }
 
 #[test]
@@ -138,15 +143,7 @@ fn a_look_and_up_of_any_size_are_directions() {
     spp: 1
 ",
     );
-    let SensorKind::Perspective { look, up, .. } = exp.sensors[0].kind else {
-        panic!()
-    };
-    assert_eq!((look, up), ([0.0, 1.0, -1.0], [0.0, 0.0, 1.0]));
-    let v = &exp.sensors[0].views[0];
-    assert!(
-        close(v.zenith_deg, 45.0) && close(v.azimuth_deg, 180.0),
-        "{v:?}"
-    );
+    assert_looks_north_45_down(&exp);
 }
 
 #[test]
