@@ -242,19 +242,14 @@ uint camera_ray(GpuCamera cam, uint view, uint col, uint row, Prism prism, bool 
     return ortho_start(p, to_sensor, prism, periodic, o) ? SAMPLE_RAY : SAMPLE_NODATA;
 }
 
-// Adds one finished sample (its radiance L and what it gave, r) to the pixel's sums s1 (of L)
-// and s2 (of L²) and to its count of no-data or gap samples.
-void add_sample(uint r, inout float L[MAX_BANDS], inout float s1[MAX_BANDS],
+// Adds one finished sample (its radiance L, zero for a no-data sample, and what it gave, r) to
+// the pixel's sums s1 (of L) and s2 (of L²) and to its count of no-data or gap samples. Under a
+// black surround a no-data sample counts as radiance 0 instead.
+void add_sample(uint r, float L[MAX_BANDS], inout float s1[MAX_BANDS],
                 inout float s2[MAX_BANDS], inout uint counted) {
-    if (r == SAMPLE_NODATA) {
-        if (g_pass.surround_black == 0u) {
-            counted += 1u;
-            return;
-        }
-        // A black surround: the primary ray met no surface and counts radiance 0.
-        for (uint b = 0u; b < MAX_BANDS; ++b) {
-            L[b] = 0.0;
-        }
+    if (r == SAMPLE_NODATA && g_pass.surround_black == 0u) {
+        counted += 1u;
+        return;
     }
     if (r == SAMPLE_GAP) {
         counted += 1u;
