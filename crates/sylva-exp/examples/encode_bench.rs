@@ -104,13 +104,7 @@ fn run_all(w: u32, h: u32, channels: &[(String, Vec<f32>)], runs: usize) {
         .map(|(n, v)| (n.as_str(), v.as_slice()))
         .collect();
     let all = std::env::var_os("ALL_EXR").is_some();
-    for c in [
-        ExrCompression::None,
-        ExrCompression::Rle,
-        ExrCompression::Zips,
-        ExrCompression::Zip,
-        ExrCompression::Piz,
-    ] {
+    for c in ExrCompression::ALL {
         if !all && c != ExrCompression::default() {
             continue;
         }

@@ -42,6 +42,15 @@ pub enum ExrCompression {
 }
 
 impl ExrCompression {
+    /// Every choice, in the order of the docs.
+    pub const ALL: [ExrCompression; 5] = [
+        ExrCompression::None,
+        ExrCompression::Rle,
+        ExrCompression::Zips,
+        ExrCompression::Zip,
+        ExrCompression::Piz,
+    ];
+
     /// The name in the experiment file and `run.json`.
     pub fn as_str(self) -> &'static str {
         match self {
@@ -260,13 +269,7 @@ mod tests {
                 .build()
                 .unwrap()
         };
-        for c in [
-            ExrCompression::None,
-            ExrCompression::Rle,
-            ExrCompression::Zips,
-            ExrCompression::Zip,
-            ExrCompression::Piz,
-        ] {
+        for c in ExrCompression::ALL {
             let one = pool(1).install(|| encode_exr(w, h, &channels, &attr, c).unwrap());
             let many = pool(4).install(|| encode_exr(w, h, &channels, &attr, c).unwrap());
             assert!(one.len() > 100_000, "{c:?}: {}", one.len());

@@ -259,16 +259,6 @@ fn fisheye_of(kind: &SensorKind) -> Option<(Fisheye, u32)> {
     }
 }
 
-/// The name of a sensor kind in `run.json`.
-fn kind_name(kind: &SensorKind) -> &'static str {
-    match kind {
-        SensorKind::Orthographic { .. } => "orthographic",
-        SensorKind::Perspective { .. } => "perspective",
-        SensorKind::Fisheye { .. } => "fisheye",
-        SensorKind::Brf { .. } => "brf",
-    }
-}
-
 /// Pixels per rayon task of the per-pixel conversions.
 const PIXELS_PER_TASK: usize = 4096;
 
@@ -471,7 +461,7 @@ fn brf_sensor(
     let table_file = format!("{}.brf.csv", sensor.name);
     let meta = SensorMeta {
         name: sensor.name.clone(),
-        kind: kind_name(&sensor.kind),
+        kind: sensor.kind.name(),
         spp: views.first().map_or(sensor.spp, |v| v.spp),
         width: 1,
         height: 1,
@@ -585,7 +575,7 @@ fn image_sensor(ctx: &Context, sensor: &Sensor, views: &[ViewImage]) -> (SensorR
         .map(|_| format!("{}.gap.csv", sensor.name));
     let meta = SensorMeta {
         name: sensor.name.clone(),
-        kind: kind_name(&sensor.kind),
+        kind: sensor.kind.name(),
         spp: views.first().map_or(sensor.spp, |v| v.spp),
         width: views.first().map_or(0, |v| v.width),
         height: views.first().map_or(0, |v| v.height),

@@ -67,15 +67,6 @@ pub struct BrfDirections {
     pub stderr: Vec<f64>,
 }
 
-fn kind_name(kind: &SensorKind) -> &'static str {
-    match kind {
-        SensorKind::Orthographic { .. } => "orthographic",
-        SensorKind::Perspective { .. } => "perspective",
-        SensorKind::Fisheye { .. } => "fisheye",
-        SensorKind::Brf { .. } => "brf",
-    }
-}
-
 /// The images of image sensor `s`: each channel kind that any of its views has.
 fn images_of(s: &SensorResult) -> SensorImages {
     let first = s.views.first();
@@ -124,7 +115,7 @@ fn images_of(s: &SensorResult) -> SensorImages {
     }
     SensorImages {
         name: s.name.clone(),
-        kind: kind_name(&s.kind),
+        kind: s.kind.name(),
         width,
         height,
         views: s.views.iter().map(|v| v.view.clone()).collect(),

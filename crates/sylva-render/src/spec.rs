@@ -129,6 +129,18 @@ pub enum SensorKind {
     },
 }
 
+impl SensorKind {
+    /// The kind's name in `run.json` and the Python package.
+    pub fn name(&self) -> &'static str {
+        match self {
+            SensorKind::Orthographic { .. } => "orthographic",
+            SensorKind::Perspective { .. } => "perspective",
+            SensorKind::Fisheye { .. } => "fisheye",
+            SensorKind::Brf { .. } => "brf",
+        }
+    }
+}
+
 /// Sampling in rounds until the standard error is small enough (issue 9, "Target error").
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StderrTarget {
