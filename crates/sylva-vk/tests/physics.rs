@@ -4,7 +4,7 @@
 mod common;
 
 use common::*;
-use sylva_render::{Band, BandKind, NoProgress, Renderer};
+use sylva_render::{NoProgress, Renderer};
 use sylva_scene::{Boundary, Scene};
 
 /// |got − want| ≤ 3 SE + floor, where `floor` covers f32 rounding of zero-variance estimates.
@@ -128,14 +128,7 @@ fn thermal_flat_ground_emits_and_reflects_the_sky() {
         Some((305.0, 290.0)),
     );
     let scene = ground_scene(Boundary::Periodic, m);
-    let tir = Band {
-        name: "tir".into(),
-        range_um: Some(range),
-        srf: None,
-        kind: BandKind::Thermal {
-            sky_temperature_k: 240.0,
-        },
-    };
+    let tir = thermal("tir", range, None, 240.0);
     let spec = spec(vec![tir], (40.0, 90.0), ortho_sensor(2.0, 10.0, 45.0, 4), 3);
     let out = r
         .resolve_and_render(&scene, &spec, &NoProgress)
@@ -163,14 +156,7 @@ fn thermal_ground_through_a_tabulated_response_agrees_with_the_cpu() {
         Some((305.0, 290.0)),
     );
     let scene = ground_scene(Boundary::Periodic, m);
-    let b10 = Band {
-        name: "B10".into(),
-        range_um: Some(response.support_um()),
-        srf: Some(srf.clone()),
-        kind: BandKind::Thermal {
-            sky_temperature_k: 240.0,
-        },
-    };
+    let b10 = thermal("B10", response.support_um(), Some(srf.clone()), 240.0);
     let spec = spec(vec![b10], (40.0, 90.0), ortho_sensor(2.0, 10.0, 45.0, 4), 3);
     let l = |t: f64| response_radiance(&response, t);
     let want = eps * l(305.0) + (1.0 - eps) * l(240.0);
@@ -235,14 +221,7 @@ fn thermal_sheet_through_a_tabulated_response_matches_the_closed_form_on_both() 
         leaf,
         [[0, 1, 2], [0, 3, 2]],
     );
-    let b11 = Band {
-        name: "B11".into(),
-        range_um: Some(response.support_um()),
-        srf: Some(srf.clone()),
-        kind: BandKind::Thermal {
-            sky_temperature_k: 230.0,
-        },
-    };
+    let b11 = thermal("B11", response.support_um(), Some(srf.clone()), 230.0);
     let spec = spec(
         vec![b11],
         (30.0, 60.0),
@@ -296,14 +275,7 @@ fn thermal_shadow_selects_the_shaded_temperature_through_the_boundary() {
         roof_m,
         [[0, 1, 2], [0, 2, 3]],
     );
-    let tir = Band {
-        name: "tir".into(),
-        range_um: Some(range),
-        srf: None,
-        kind: BandKind::Thermal {
-            sky_temperature_k: 250.0,
-        },
-    };
+    let tir = thermal("tir", range, None, 250.0);
     let mut sensor = ortho_sensor(1.0, 0.0, 0.0, 2);
     if let sylva_render::SensorKind::Orthographic { z_ref, .. } = &mut sensor.kind {
         *z_ref = Some(0.0);

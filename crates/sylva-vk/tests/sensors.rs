@@ -575,14 +575,7 @@ fn brf_sensor_thermal_band_matches_orthographic_means_and_the_cpu() {
     let bands = || {
         vec![
             reflective("red", 0.876),
-            sylva_render::Band {
-                name: "tir".into(),
-                range_um: Some([8.0, 14.0]),
-                srf: None,
-                kind: sylva_render::BandKind::Thermal {
-                    sky_temperature_k: 260.0,
-                },
-            },
+            thermal("tir", [8.0, 14.0], None, 260.0),
         ]
     };
     let dirs = [(0.0, 0.0), (40.0, 150.0), (40.0, 330.0)];

@@ -120,6 +120,23 @@ pub fn add_rect(
     });
 }
 
+/// A thermal band over `range_um`, weighted by `srf` when given, under a sky at `sky_k`.
+pub fn thermal(
+    name: &str,
+    range_um: [f64; 2],
+    srf: Option<sylva_optics::spectrum::Spectrum>,
+    sky_k: f64,
+) -> Band {
+    Band {
+        name: name.into(),
+        range_um: Some(range_um),
+        srf,
+        kind: BandKind::Thermal {
+            sky_temperature_k: sky_k,
+        },
+    }
+}
+
 /// A reflective band.
 pub fn reflective(name: &str, direct_fraction: f64) -> Band {
     Band {
