@@ -120,6 +120,26 @@ fn run_all(w: u32, h: u32, channels: &[(String, Vec<f32>)], runs: usize) {
         let (t, bytes) = time(runs, || exr_crate_zips(w, h, channels));
         println!("EXR zips by the exr crate's writer (before issue 17): {t}, {bytes} bytes");
     }
+    // The brightness temperature and its standard error from the radiance, as a run computes
+    // them before encoding (the perf scene's box band 7.5–14 µm).
+    let table = sylva_optics::thermal::PlanckTable::new([7.5, 14.0]);
+    let (radiance, radiance_se) = (find("tir.radiance"), find("tir.radiance.stderr"));
+    let (t, bt) = time(runs, || {
+        use rayon::prelude::*;
+        radiance
+            .par_iter()
+            .zip(radiance_se)
+            .with_min_len(1 << 14)
+            .map(|(&m, &e)| sylva_exp::summary::bt_with_stderr(&table, m as f64, e as f64).0 as f32)
+            .collect::<Vec<f32>>()
+    });
+    let bt_bits = bt
+        .iter()
+        .fold(0u64, |h, v| h.rotate_left(5) ^ v.to_bits() as u64);
+    println!(
+        "BT inversion, {} pixels: {t}, checksum {bt_bits:016x}",
+        bt.len()
+    );
     let (t, png) = time(runs, || {
         sylva_exp::quicklook::reflective_png(w, h, [find("nir"), find("red"), find("red")])
             .expect("png")

@@ -135,7 +135,10 @@ pub fn encode_exr(
             compress_block(&headers, &sorted, w, rows, compression)
         })
         .collect::<Result<_, String>>()?;
-    let mut buf = std::io::Cursor::new(Vec::new());
+    // The file is its chunks, their offset table and the header: reserved at once, so that the
+    // buffer is not copied as it grows.
+    let chunk_bytes: usize = chunks.iter().map(chunk_len).sum();
+    let mut buf = std::io::Cursor::new(Vec::with_capacity(chunk_bytes + 16 * chunks.len() + 65536));
     ::exr::block::write(&mut buf, headers, true, |_, writer| {
         for (index, chunk) in chunks.into_iter().enumerate() {
             writer.write_chunk(index, chunk)?;
@@ -144,6 +147,16 @@ pub fn encode_exr(
     })
     .map_err(|e| e.to_string())?;
     Ok(buf.into_inner())
+}
+
+/// The size of a chunk's pixel data (what the file holds beside its few header bytes).
+fn chunk_len(chunk: &Chunk) -> usize {
+    match &chunk.compressed_block {
+        CompressedBlock::ScanLine(b) => b.compressed_pixels_le.len(),
+        CompressedBlock::Tile(b) => b.compressed_pixels_le.len(),
+        CompressedBlock::DeepScanLine(b) => b.compressed_sample_data_le.len(),
+        CompressedBlock::DeepTile(b) => b.compressed_sample_data_le.len(),
+    }
 }
 
 /// The bytes of scan lines `rows` as an EXR block holds them: per line, per channel (in name
@@ -169,15 +182,12 @@ fn block_bytes(
 /// OpenEXR's ZIP predictor, in place of `raw`'s order: even bytes, then odd bytes, each as
 /// its difference to the previous plus 128 (mod 256).
 fn zip_predict(raw: &[u8]) -> Vec<u8> {
-    let half = raw.len().div_ceil(2);
-    let mut out = vec![0u8; raw.len()];
-    let (evens, odds) = out.split_at_mut(half);
-    for (i, pair) in raw.chunks(2).enumerate() {
-        evens[i] = pair[0];
-        if let Some(&b) = pair.get(1) {
-            odds[i] = b;
-        }
-    }
+    let mut out = Vec::with_capacity(raw.len());
+    let pairs = raw.chunks_exact(2);
+    let last = pairs.remainder().first().copied();
+    out.extend(pairs.clone().map(|p| p[0]));
+    out.extend(last);
+    out.extend(pairs.map(|p| p[1]));
     let mut previous = out.first().copied().unwrap_or(0);
     for b in out.iter_mut().skip(1) {
         let here = *b;

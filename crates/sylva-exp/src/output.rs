@@ -16,7 +16,6 @@ use crate::metadata::{MapMeta, TimingMeta};
 use crate::quicklook;
 use crate::results::{Look, RunResult, SensorResult, ViewResult};
 use crate::summary::{summary_csv, SummaryRow};
-use rayon::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -259,10 +258,12 @@ fn encode_job(result: &RunResult, job: Job, out_dir: &Path) -> Result<Vec<Encode
     })
 }
 
-/// Encodes every file of the run but `summary.csv` and `run.json` on rayon's pool, each file
-/// and each image's blocks or strips in parallel, while one thread writes each file
-/// atomically as soon as it is encoded (so that waiting for the disk overlaps encoding);
-/// returns their paths in writing order ([`jobs`]).
+/// Encodes every file of the run but `summary.csv` and `run.json`, one after another in
+/// writing order ([`jobs`]: a view's EXR, its largest file, first), each on rayon's whole pool
+/// (its blocks, strips or rows in parallel), while one thread writes each file atomically as
+/// soon as it is encoded, so that waiting for the disk overlaps encoding and only the last,
+/// small file's write is left at the end; returns their paths in writing order. (Encoding the
+/// files themselves in parallel was slower on 2 cores: docs/BENCHMARKS.md, issue 17.)
 fn write_files(result: &RunResult, out_dir: &Path) -> Result<Vec<PathBuf>> {
     let jobs = jobs(result);
     std::thread::scope(|scope| {
@@ -274,7 +275,7 @@ fn write_files(result: &RunResult, out_dir: &Path) -> Result<Vec<PathBuf>> {
             Ok(())
         });
         let encoded: Result<Vec<Vec<PathBuf>>> = jobs
-            .par_iter()
+            .iter()
             .map(|&job| {
                 let files = encode_job(result, job, out_dir)?;
                 let paths = files.iter().map(|(p, _)| p.clone()).collect();

@@ -116,12 +116,41 @@ fn brf_thresholds() -> &'static [f32; 255] {
     })
 }
 
+/// How many low bits of a BRF's f32 pattern [`brf_key_bytes`] drops: 256 keys an octave, finer
+/// than the thresholds' spacing (about 2.2/255 of the BRF near white).
+const BRF_KEY_SHIFT: u32 = 15;
+
+/// Per key (a positive BRF's f32 bits shifted right by [`BRF_KEY_SHIFT`]) below white's, the
+/// byte of the key's least value: a pixel starts there and passes at most a threshold or two.
+fn brf_key_bytes() -> &'static [u8] {
+    static BYTES: std::sync::OnceLock<Vec<u8>> = std::sync::OnceLock::new();
+    BYTES.get_or_init(|| {
+        let t = brf_thresholds();
+        let keys = (REFLECTIVE_WHITE as f32).to_bits() >> BRF_KEY_SHIFT;
+        (0..=keys)
+            .map(|k| t.partition_point(|&th| th <= f32::from_bits(k << BRF_KEY_SHIFT)) as u8)
+            .collect()
+    })
+}
+
 /// [`brf_byte_by_power`] of `v` by its thresholds ([`brf_thresholds`]); `None` for no data.
 fn brf_byte(v: f32) -> Option<u8> {
     if !v.is_finite() {
         return None;
     }
-    Some(brf_thresholds().partition_point(|&t| t <= v) as u8)
+    let t = brf_thresholds();
+    if v < t[0] {
+        return Some(0);
+    }
+    if v >= t[254] {
+        return Some(255);
+    }
+    // v is positive and below white here, so its key is in the table.
+    let mut byte = brf_key_bytes()[(v.to_bits() >> BRF_KEY_SHIFT) as usize];
+    while t[byte as usize] <= v {
+        byte += 1;
+    }
+    Some(byte)
 }
 
 /// A reflective picture from per-pixel BRF of the red, green and blue channels (row-major, row 0
@@ -169,14 +198,16 @@ pub fn viridis(t: f64) -> [u8; 3] {
     } else {
         0.0
     };
+    // x ≥ 0 and each channel's value lies in [0, 255]: truncation is the floor, and adding a
+    // half before it rounds (libm's floor and round were most of a pixel's cost).
     let x = t * (VIRIDIS.len() - 1) as f64;
-    let i = (x.floor() as usize).min(VIRIDIS.len() - 2);
+    let i = (x as usize).min(VIRIDIS.len() - 2);
     let f = x - i as f64;
     let mut c = [0u8; 3];
     for (k, out) in c.iter_mut().enumerate() {
         let a = VIRIDIS[i][k] as f64;
         let b = VIRIDIS[i + 1][k] as f64;
-        *out = (a + (b - a) * f).round() as u8;
+        *out = (a + (b - a) * f + 0.5) as u8;
     }
     c
 }

@@ -111,6 +111,15 @@ pub struct PlanckTable {
     dt: f64,
     l: Vec<f64>,
     dl: Vec<f64>,
+    /// Per cell [i − 1, i] (index i − 1) the cubic Hermite interpolant of L in power form,
+    /// L(s) = c0 + s (c1 + s (c2 + s c3)) for s in [0, 1] across the cell.
+    cubic: Vec<[f64; 4]>,
+    /// Where to start looking for a radiance's cell: the radiance's leading bits (its f64 bit
+    /// pattern shifted right by `key_shift`, a piecewise-linear log₂) less `key0` index this,
+    /// the first node whose key is at least the radiance's ([`PlanckTable::cell`]).
+    start: Vec<u16>,
+    key0: u64,
+    key_shift: u32,
 }
 
 impl PlanckTable {
@@ -130,13 +139,41 @@ impl PlanckTable {
         let dt = 0.5;
         let n = ((Self::T_MAX - Self::T_MIN) / dt) as usize + 1;
         let t = |i: usize| Self::T_MIN + i as f64 * dt;
+        let l: Vec<f64> = (0..n).map(|i| response_radiance(&response, t(i))).collect();
+        let dl: Vec<f64> = (0..n)
+            .map(|i| response_radiance_dt(&response, t(i)))
+            .collect();
+        let cubic = (1..n)
+            .map(|i| {
+                let (l0, l1) = (l[i - 1], l[i]);
+                let (d0, d1) = (dl[i - 1] * dt, dl[i] * dt);
+                [
+                    l0,
+                    d0,
+                    3.0 * (l1 - l0) - 2.0 * d0 - d1,
+                    2.0 * (l0 - l1) + d0 + d1,
+                ]
+            })
+            .collect();
+        // The finest key (most mantissa bits) whose index stays small: 256 keys an octave for
+        // thermal-infrared bands, where a key spans well under one 0.5 K cell.
+        let key_shift = (44..=52)
+            .find(|&shift| (l[n - 1].to_bits() >> shift) - (l[0].to_bits() >> shift) < 8192)
+            .unwrap_or(52);
+        let key0 = l[0].to_bits() >> key_shift;
+        let keys = ((l[n - 1].to_bits() >> key_shift) - key0 + 1) as usize;
+        let start = (0..keys)
+            .map(|k| l.partition_point(|v| (v.to_bits() >> key_shift) - key0 < k as u64) as u16)
+            .collect();
         PlanckTable {
             t0: Self::T_MIN,
             dt,
-            l: (0..n).map(|i| response_radiance(&response, t(i))).collect(),
-            dl: (0..n)
-                .map(|i| response_radiance_dt(&response, t(i)))
-                .collect(),
+            l,
+            dl,
+            cubic,
+            start,
+            key0,
+            key_shift,
             response,
         }
     }
@@ -174,41 +211,50 @@ impl PlanckTable {
     /// Brightness temperature of `radiance` (K), to better than 1e-6 K inside the table; NaN for
     /// non-positive or NaN radiance.
     pub fn temperature(&self, radiance: f64) -> f64 {
+        self.invert(radiance).0
+    }
+
+    /// The tabulated cell i (the root lies between nodes i − 1 and i) of a radiance inside the
+    /// table: the first node whose radiance is at least `radiance`, at least 1. Starts at the
+    /// node its key indexes (no node before it reaches `radiance`) and steps on; in the
+    /// thermal infrared that is the cell itself or the next.
+    fn cell(&self, radiance: f64) -> usize {
+        let key = (radiance.to_bits() >> self.key_shift) - self.key0;
+        let mut i = self.start[key as usize] as usize;
+        while self.l[i] < radiance {
+            i += 1;
+        }
+        i.max(1)
+    }
+
+    /// The brightness temperature of `radiance` and dL/dT there (the interpolant's derivative
+    /// inside the table, the exact integral's outside it).
+    fn invert(&self, radiance: f64) -> (f64, f64) {
         if radiance.is_nan() || radiance <= 0.0 {
-            return f64::NAN;
+            return (f64::NAN, f64::NAN);
         }
         let last = self.l.len() - 1;
         if radiance < self.l[0] || radiance > self.l[last] {
-            return response_temperature_exact(&self.response, radiance);
+            let t = response_temperature_exact(&self.response, radiance);
+            return (t, response_radiance_dt(&self.response, t));
         }
-        // The first node whose radiance is ≥ the target; the root lies in [i − 1, i].
-        let i = self.l.partition_point(|&v| v < radiance).clamp(1, last);
+        let i = self.cell(radiance);
+        let [c0, c1, c2, c3] = self.cubic[i - 1];
+        let slope = |s: f64| c1 + s * (2.0 * c2 + s * 3.0 * c3);
+        // Newton on the cubic from the chord's root. The cubic is close to its chord over a
+        // 0.5 K cell: in 7.5–14 µm the first step is below 1e-3 of the cell and the second
+        // below 3e-9, and a step δ leaves an error of about 4e-3 δ², so stopping after a step
+        // below 1e-7 leaves far less than f64 resolves (two steps in the thermal infrared).
         let (l0, l1) = (self.l[i - 1], self.l[i]);
-        let (d0, d1) = (self.dl[i - 1] * self.dt, self.dl[i] * self.dt);
-        let hermite = |s: f64| {
-            let s2 = s * s;
-            let s3 = s2 * s;
-            (2.0 * s3 - 3.0 * s2 + 1.0) * l0
-                + (s3 - 2.0 * s2 + s) * d0
-                + (-2.0 * s3 + 3.0 * s2) * l1
-                + (s3 - s2) * d1
-        };
-        let hermite_ds = |s: f64| {
-            let s2 = s * s;
-            (6.0 * s2 - 6.0 * s) * l0
-                + (3.0 * s2 - 4.0 * s + 1.0) * d0
-                + (-6.0 * s2 + 6.0 * s) * l1
-                + (3.0 * s2 - 2.0 * s) * d1
-        };
         let mut s = ((radiance - l0) / (l1 - l0)).clamp(0.0, 1.0);
         for _ in 0..8 {
-            let step = (hermite(s) - radiance) / hermite_ds(s);
+            let step = (c0 + s * (c1 + s * (c2 + s * c3)) - radiance) / slope(s);
             s = (s - step).clamp(0.0, 1.0);
-            if step.abs() < 1e-14 {
+            if step.abs() < 1e-7 {
                 break;
             }
         }
-        self.t0 + (i as f64 - 1.0 + s) * self.dt
+        (self.t0 + (i as f64 - 1.0 + s) * self.dt, slope(s) / self.dt)
     }
 
     /// Standard error of a brightness temperature from the radiance's standard error, by the
@@ -217,10 +263,11 @@ impl PlanckTable {
         self.temperature_with_stderr(radiance, radiance_stderr).1
     }
 
-    /// [`Self::temperature`] and [`Self::temperature_stderr`] together, inverting once.
+    /// [`Self::temperature`] and [`Self::temperature_stderr`] together, inverting once; dL/dT
+    /// is the interpolant's at the root (relative error below 1e-6 in the thermal infrared).
     pub fn temperature_with_stderr(&self, radiance: f64, radiance_stderr: f64) -> (f64, f64) {
-        let t = self.temperature(radiance);
-        (t, radiance_stderr / self.radiance_dt(t))
+        let (t, dl_dt) = self.invert(radiance);
+        (t, radiance_stderr / dl_dt)
     }
 
     /// d(band radiance)/dT at `t_k`: linear interpolation of the tabulated derivative inside
@@ -232,8 +279,9 @@ impl PlanckTable {
         if !(Self::T_MIN..=Self::T_MAX).contains(&t_k) {
             return response_radiance_dt(&self.response, t_k);
         }
+        // x ≥ 0 here, so truncation is the floor.
         let x = (t_k - self.t0) / self.dt;
-        let i = (x.floor() as usize).min(last - 1);
+        let i = (x as usize).min(last - 1);
         let f = x - i as f64;
         self.dl[i] * (1.0 - f) + self.dl[i + 1] * f
     }
@@ -264,6 +312,32 @@ mod tests {
             let back = table.temperature(band_radiance([7.5, 14.0], t));
             assert!((back - t).abs() < 1e-6, "{t} -> {back}");
             t += 0.37;
+        }
+    }
+
+    #[test]
+    fn every_cell_is_found_from_the_radiance_key() {
+        // Thermal infrared, mid-wave and a short-wave band (2^56 in radiance over the table, so
+        // a coarser key): every node and every cell's midpoint inverts to its temperature
+        // (to the interpolant's accuracy, which is coarser at 1.6 µm and 150 K), and its
+        // derivative is the integral's.
+        for (range, tol) in [([7.5, 14.0], 1e-6), ([3.5, 4.0], 1e-6), ([1.5, 1.7], 1e-5)] {
+            let table = PlanckTable::new(range);
+            for i in 0..table.l.len() {
+                let t = PlanckTable::T_MIN + 0.5 * i as f64;
+                let back = table.temperature(table.l[i]);
+                assert!((back - t).abs() < 1e-9, "{range:?} node {i}: {back}");
+                if i > 0 {
+                    let tm = t - 0.25;
+                    let (back, dl) = table.invert(table.radiance(tm));
+                    assert!((back - tm).abs() < tol, "{range:?} {tm} K: {back}");
+                    let exact = response_radiance_dt(table.response(), tm);
+                    assert!(
+                        (dl / exact - 1.0).abs() < 10.0 * tol,
+                        "{range:?} {tm} K: {dl}"
+                    );
+                }
+            }
         }
     }
 
