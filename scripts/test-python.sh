@@ -3,8 +3,8 @@
 # suite: a virtual environment in target/py-venv with the package's test dependencies
 # (installed again only when this list changes), the package built into it with maturin in the
 # workspace's target folder (the Rust dependencies compiled once, shared with cargo), and
-# pytest. The tests compare the package with the `sylva` CLI at target/debug/sylva (which
-# `cargo test` builds), or $SYLVA_CLI.
+# pytest. The tests compare the package with the `sylva` CLI at target/debug/sylva (built here
+# if it is not up to date: a stale CLI would fail the byte-for-byte comparisons), or $SYLVA_CLI.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
@@ -23,9 +23,7 @@ export CARGO_TARGET_DIR="$root/target"
 (cd crates/sylva-py && VIRTUAL_ENV="$root/$venv" PATH="$root/$venv/bin:$PATH" \
     "$root/$venv/bin/maturin" develop --locked --quiet)
 if [ -z "${SYLVA_CLI:-}" ]; then
-    if [ ! -x target/debug/sylva ]; then
-        cargo build -p sylva --locked
-    fi
+    cargo build -p sylva --locked --quiet
     export SYLVA_CLI="$root/target/debug/sylva"
 fi
 "$venv/bin/python" -m pytest -q crates/sylva-py/tests

@@ -301,26 +301,42 @@ impl PySession {
         })
     }
 
-    /// Runs the points of a sweep: each point sets the key paths `keys` to its values (JSON
-    /// text of a list of lists) in a copy of `exp`. Returns the row keys `(sensor, label,
-    /// view_zenith, view_azimuth, band, quantity)` of the first point and each point's values
-    /// and standard errors.
-    #[pyo3(signature = (exp, keys, points_json, spp = None))]
+    /// Runs the points of a sweep: each point (a list of Python values, one per key) sets the
+    /// key paths `keys` to its values in a copy of `exp`. Returns the row keys `(sensor,
+    /// label, view_zenith, view_azimuth, band, quantity)` of the first point and each point's
+    /// values and standard errors.
+    #[pyo3(signature = (exp, keys, points, spp = None))]
     #[allow(clippy::type_complexity)]
     fn run_points(
         &self,
         py: Python<'_>,
         exp: &PyExperiment,
         keys: Vec<String>,
-        points_json: &str,
+        points: Vec<Vec<Bound<'_, PyAny>>>,
         spp: Option<u32>,
     ) -> PyResult<(
         Vec<(String, String, f64, f64, String, String)>,
         Vec<PointRows>,
     )> {
         guarded(|| {
-            let points: Vec<Vec<Value>> = serde_json::from_str(points_json)
-                .map_err(|e| PyValueError::new_err(format!("points: {e}")))?;
+            // Converted as edits are (NaN reaches the experiment's own check), each value at
+            // its parameter's key path.
+            let points: Vec<Vec<Value>> = points
+                .iter()
+                .map(|values| {
+                    if values.len() != keys.len() {
+                        return Err(PyValueError::new_err(format!(
+                            "a point has {} values for {} parameters",
+                            values.len(),
+                            keys.len()
+                        )));
+                    }
+                    keys.iter()
+                        .zip(values)
+                        .map(|(k, v)| yaml_value(v, k, exp.doc.file()))
+                        .collect()
+                })
+                .collect::<PyResult<_>>()?;
             let mut doc = exp.doc.clone();
             let r = self.worker.call(py, move |engine, cancel| {
                 let mut keys_of_rows = None;

@@ -89,3 +89,18 @@ def test_a_24_point_sweep_on_a_dask_local_cluster_equals_the_single_process_swee
     assert lut["nadir_nir_brf"].size == 24
     assert lut.identical(single)
     assert by_chunks.identical(single)
+
+
+def test_a_nan_in_a_sweep_gets_the_validators_message_at_its_key_path(optical):
+    """A NaN value reaches the experiment's own check, as `.nan` in a file or a from_dict
+    value does, and the message names the parameter's key path; numpy values pass."""
+    exp = sylva.Experiment.from_yaml(optical)
+    with pytest.raises(sylva.ValidationError) as e:
+        sylva.sweep(exp, {LAI: [1.0, float("nan")]}, backend="cpu", spp=1)
+    edited = sylva.Experiment.from_yaml(optical)
+    with pytest.raises(sylva.ValidationError) as direct:
+        edited[LAI] = float("nan")
+    assert str(e.value) == str(direct.value)
+    assert f"{LAI}: " in str(e.value)
+    lut = sylva.sweep(exp, {LAI: np.array([1.0, 2.0])}, backend="cpu", spp=1)
+    assert lut["nadir_nir_brf"].shape == (2,)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import itertools
-import json
 import math
 from typing import Any, Mapping, Sequence
 
@@ -49,17 +48,13 @@ def _points(parameters: Mapping[str, Sequence[Any]], combine: str):
     raise ValueError(f"combine={combine!r}: expected 'grid' or 'zip'")
 
 
-def _json_ready(points):
-    return [[v.item() if hasattr(v, "item") else v for v in p] for p in points]
-
-
-def _run_chunk(exp: Experiment, keys: list[str], points_json: str, backend: str,
+def _run_chunk(exp: Experiment, keys: list[str], points: list, backend: str,
                device: str | None, threads: int | None, spp: int | None):
     """One chunk of points on this process's session (a Dask task: the worker's module-level
     session keeps its scene across the chunk and across chunks; `exp` arrives pickled, its
     messages at the caller's lines or keys)."""
     rows, out = session(backend, device, threads)._native.run_points(
-        exp._native, keys, points_json, spp)
+        exp._native, keys, points, spp)
     return rows, out
 
 
@@ -84,10 +79,9 @@ def sweep(exp: Experiment, parameters: Mapping[str, Sequence[Any]], combine: str
     its chunk. The result equals the single-process sweep bit for bit on the CPU.
     """
     keys, values, points, index = _points(parameters, combine)
-    pj = _json_ready(points)
     if client is None:
         rows, out = session(backend, device, threads)._native.run_points(
-            exp._native, keys, json.dumps(pj), spp)
+            exp._native, keys, points, spp)
     else:
         n = len(points)
         if chunk is None:
@@ -97,7 +91,7 @@ def sweep(exp: Experiment, parameters: Mapping[str, Sequence[Any]], combine: str
             count = math.ceil(n / max(1, chunk))
         parts = _chunks(n, count)
         futures = [
-            client.submit(_run_chunk, exp, keys, json.dumps(pj[r.start:r.stop]),
+            client.submit(_run_chunk, exp, keys, points[r.start:r.stop],
                           backend, device, threads, spp, pure=False)
             for r in parts
         ]
