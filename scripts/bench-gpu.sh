@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# The GPU figures that issues 16 and 17 ask for, in one run on the GPU host (each step's lines
+# also go to OUT_DIR/*.log; record them in docs/BENCHMARKS.md with the device and date):
+#   - the very first process on the machine (issue 17, fresh-machine wall time);
+#   - the cost per band: scenes/bench/hyperspectral-8 against -211, render stage (issue 16);
+#   - `sylva bench --trees 300000` trace and rays/s, BEFORE against NEW alternating (issue 17.5);
+#   - write_outputs of perf/trees-300k: defaults (BEFORE and NEW), and NEW with
+#     `exr_compression: none, quicklooks: false` (issue 17.3);
+#   - scripts/bench-e2e.sh: cold, Sylva-cache and warm runs, and the oasis LUT (issue 17.6).
+#
+#   bash scripts/bench-gpu.sh NEW_BINARY [BEFORE_BINARY] [OUT_DIR] [ROUNDS]
+set -u
+NEW=${1:?the sylva binary to measure}
+BEFORE=${2:-}
+OUT=${3:-out/bench-gpu}
+ROUNDS=${4:-3}
+mkdir -p "$OUT"
+stages() {
+    python3 -c "import json,sys;r=json.load(open(sys.argv[1]));t={x['stage']:x['seconds'] for x in r['timings']};print(sys.argv[2], ' '.join('%s %.4f'%(k,v) for k,v in t.items()), 'wall %.3f'%r.get('wall_seconds',-1))" "$@"
+}
+{ nvidia-smi --query-gpu=name,driver_version --format=csv,noheader 2>/dev/null; nproc; date -u; } | tee "$OUT/machine.log"
+t0=$(date +%s.%N)
+"$NEW" run scenes/perf/trees-300k.yaml --backend vulkan -q --output "$OUT/first" >/dev/null
+t1=$(date +%s.%N)
+awk -v a="$t0" -v b="$t1" 'BEGIN { printf "first process %.3f s\n", b - a }' | tee "$OUT/first.log"
+stages "$OUT/first/run.json" first | tee -a "$OUT/first.log"
+for i in $(seq "$ROUNDS"); do
+    for sc in hyperspectral-8 hyperspectral-211; do
+        "$NEW" run "scenes/bench/$sc.yaml" --backend vulkan -q --output "$OUT/$sc" >/dev/null &&
+            stages "$OUT/$sc/run.json" "$sc"
+    done
+done 2>&1 | tee "$OUT/bands.log"
+bins=(new)
+[ -n "$BEFORE" ] && bins=(before new)
+binary() { if [ "$1" = before ]; then echo "$BEFORE"; else echo "$NEW"; fi; }
+for i in $(seq "$ROUNDS"); do
+    for b in "${bins[@]}"; do
+        "$(binary "$b")" bench --trees 300000 --backend vulkan --output "$OUT/bench-$b-$i.json" >/dev/null 2>&1
+        python3 -c "import json;r=json.load(open('$OUT/bench-$b-$i.json'))[0];st=dict(r['stages']);print('$b', 'trace %.4f s'%st['trace'], 'rays/s %.3e'%r['rays_per_s'], 'brf', r['image_brf'])"
+    done
+done 2>&1 | tee "$OUT/trace.log"
+raw=scenes/perf/.trees-300k-raw.yaml
+sed "s#^output: .*#output: {dir: ../../out/perf/trees-300k-raw, exr_compression: none, quicklooks: false}#" \
+    scenes/perf/trees-300k.yaml > "$raw"
+for i in $(seq "$ROUNDS"); do
+    for b in "${bins[@]}"; do
+        "$(binary "$b")" run scenes/perf/trees-300k.yaml --backend vulkan -q --output "$OUT/w-$b" >/dev/null &&
+            stages "$OUT/w-$b/run.json" "$b defaults"
+    done
+    "$NEW" run "$raw" --backend vulkan -q --output "$OUT/w-raw" >/dev/null && stages "$OUT/w-raw/run.json" "new none+no-quicklooks"
+done 2>&1 | tee "$OUT/write.log"
+rm -f "$raw"
+bash scripts/bench-e2e.sh "$NEW" "$OUT/e2e" "$ROUNDS" 3 2>&1 | tee "$OUT/e2e.log"
