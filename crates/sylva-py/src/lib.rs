@@ -478,8 +478,7 @@ impl PyRunOutput {
                         serde_json::to_string(p).map_err(|e| SylvaError::new_err(e.to_string()))?;
                     d.set_item("pose", text)?;
                 }
-                d.set_item("crs", result.crs.as_ref().map(|c| c.to_string()))?;
-                d.set_item("origin", result.origin)?;
+                set_world_frame(&d, result)?;
                 list.append(d)?;
             }
             Ok(list)
@@ -501,8 +500,7 @@ impl PyRunOutput {
                 d.set_item("units", &s.units)?;
                 d.set_item("value", &s.value)?;
                 d.set_item("stderr", &s.stderr)?;
-                d.set_item("crs", result.crs.as_ref().map(|c| c.to_string()))?;
-                d.set_item("origin", result.origin)?;
+                set_world_frame(&d, result)?;
                 list.append(d)?;
             }
             Ok(list)
@@ -544,6 +542,13 @@ impl PyRunOutput {
     fn write(&self, py: Python<'_>, dir: PathBuf) -> PyResult<Vec<PathBuf>> {
         guarded(|| py.detach(|| self.outcome.write(&dir)).map_err(to_py))
     }
+}
+
+/// A sensor dict's `crs` (text, or None) and `origin` (the scene's local origin in world
+/// coordinates), the run's.
+fn set_world_frame(d: &Bound<'_, PyDict>, result: &sylva_exp::RunResult) -> PyResult<()> {
+    d.set_item("crs", result.crs.as_ref().map(|c| c.to_string()))?;
+    d.set_item("origin", result.origin)
 }
 
 /// The views as `(label, zenith, azimuth, signed_zenith)` tuples.

@@ -16,6 +16,34 @@ fn assert_within(got: (f64, f64), want: f64, floor: f64, what: &str) {
     );
 }
 
+/// The image mean ± standard error of view 0, band 0 of `spec` over `scene`, on `r` and on the
+/// CPU renderer.
+fn first_band_means_on_both(
+    r: &mut sylva_vk::VulkanRenderer,
+    scene: &Scene,
+    spec: &sylva_render::RenderSpec,
+) -> ((f64, f64), (f64, f64)) {
+    let vk = r
+        .resolve_and_render(scene, spec, &NoProgress)
+        .expect("render");
+    let cpu = sylva_cpu::CpuRenderer::new(Some(2))
+        .resolve_and_render(scene, spec, &NoProgress)
+        .expect("cpu render");
+    (
+        vk.views[0].bands[0].image_mean(),
+        cpu.views[0].bands[0].image_mean(),
+    )
+}
+
+/// lavapipe's and the CPU's estimates agree: |Δ| ≤ k · (their combined SE) + floor.
+fn assert_agree(vk: (f64, f64), cpu: (f64, f64), k: f64, floor: f64) {
+    let se = (vk.1.powi(2) + cpu.1.powi(2)).sqrt();
+    assert!(
+        (vk.0 - cpu.0).abs() <= k * se + floor,
+        "lavapipe {vk:?} vs cpu {cpu:?}"
+    );
+}
+
 #[test]
 fn lambertian_plane_brf_is_its_reflectance() {
     let Some(mut r) = renderer() else { return };
@@ -166,22 +194,10 @@ fn thermal_ground_through_a_tabulated_response_agrees_with_the_cpu() {
     let lb = |t: f64| response_radiance(&boxed, t);
     let want_box = eps * lb(305.0) + (1.0 - eps) * lb(240.0);
     assert!((want_box / want - 1.0).abs() > 1e-3, "{want_box} vs {want}");
-    let vk = r
-        .resolve_and_render(&scene, &spec, &NoProgress)
-        .expect("render");
-    let mut cpu = sylva_cpu::CpuRenderer::new(Some(2));
-    let cpu_out = cpu
-        .resolve_and_render(&scene, &spec, &NoProgress)
-        .expect("cpu render");
-    let got_vk = vk.views[0].bands[0].image_mean();
-    let got_cpu = cpu_out.views[0].bands[0].image_mean();
+    let (got_vk, got_cpu) = first_band_means_on_both(&mut r, &scene, &spec);
     assert_within(got_vk, want, 1e-5 * want, "lavapipe");
     assert_within(got_cpu, want, 1e-5 * want, "cpu");
-    let se = (got_vk.1.powi(2) + got_cpu.1.powi(2)).sqrt();
-    assert!(
-        (got_vk.0 - got_cpu.0).abs() <= 3.0 * se + 1e-5 * want,
-        "lavapipe {got_vk:?} vs cpu {got_cpu:?}"
-    );
+    assert_agree(got_vk, got_cpu, 3.0, 1e-5 * want);
 }
 
 /// A thin leaf sheet (ρl, τl, εl at its sunlit temperature) over the whole tile above a shaded
@@ -232,15 +248,7 @@ fn thermal_sheet_through_a_tabulated_response_matches_the_closed_form_on_both() 
     let (ll, ls, lsky) = (l(303.0), l(295.0), l(230.0));
     let soil_up = (es * ls + rs * (el * ll + tl * lsky)) / (1.0 - rs * rl);
     let want = el * ll + rl * lsky + tl * soil_up;
-    let vk = r
-        .resolve_and_render(&scene, &spec, &NoProgress)
-        .expect("render");
-    let mut cpu = sylva_cpu::CpuRenderer::new(Some(2));
-    let cpu_out = cpu
-        .resolve_and_render(&scene, &spec, &NoProgress)
-        .expect("cpu render");
-    let got_vk = vk.views[0].bands[0].image_mean();
-    let got_cpu = cpu_out.views[0].bands[0].image_mean();
+    let (got_vk, got_cpu) = first_band_means_on_both(&mut r, &scene, &spec);
     eprintln!("sheet B11: lavapipe {got_vk:?} cpu {got_cpu:?} want {want}");
     assert!(
         got_vk.1 > 0.0 && got_cpu.1 > 0.0,
@@ -248,11 +256,7 @@ fn thermal_sheet_through_a_tabulated_response_matches_the_closed_form_on_both() 
     );
     assert_within(got_vk, want, 1e-5 * want, "lavapipe");
     assert_within(got_cpu, want, 1e-5 * want, "cpu");
-    let se = (got_vk.1.powi(2) + got_cpu.1.powi(2)).sqrt();
-    assert!(
-        (got_vk.0 - got_cpu.0).abs() <= 4.0 * se,
-        "lavapipe {got_vk:?} vs cpu {got_cpu:?}"
-    );
+    assert_agree(got_vk, got_cpu, 4.0, 0.0);
 }
 
 /// A black roof strip at z = 5 over x ∈ [0, 3] with the sun from the east at 45°: its shadow
