@@ -3,7 +3,8 @@
 # also go to OUT_DIR/*.log; record them in docs/BENCHMARKS.md with the device and date):
 #   - the very first process on the machine (issue 17, fresh-machine wall time);
 #   - the cost per band: scenes/bench/hyperspectral-8 against -211, render stage (issue 16);
-#   - `sylva bench --trees 300000` trace and rays/s, BEFORE against NEW alternating (issue 17.5);
+#   - `sylva bench --trees 300000` trace and rays/s, BEFORE against NEW alternating, and NEW with
+#     1 and 4 samples a launch instead of all 16 in one (issue 17.5);
 #   - write_outputs of perf/trees-300k: defaults (BEFORE and NEW), and NEW with
 #     `exr_compression: none, quicklooks: false` (issue 17.3);
 #   - scripts/bench-e2e.sh: cold, Sylva-cache and warm runs, and the oasis LUT (issue 17.6).
@@ -37,6 +38,12 @@ for i in $(seq "$ROUNDS"); do
     for b in "${bins[@]}"; do
         "$(binary "$b")" bench --trees 300000 --backend vulkan --output "$OUT/bench-$b-$i.json" >/dev/null 2>&1
         python3 -c "import json;r=json.load(open('$OUT/bench-$b-$i.json'))[0];st=dict(r['stages']);print('$b', 'trace %.4f s'%st['trace'], 'rays/s %.3e'%r['rays_per_s'], 'brf', r['image_brf'])"
+    done
+    # One sample per launch (each invocation traces one sample) and four, against the default.
+    for k in 1 4; do
+        "$NEW" bench --trees 300000 --backend vulkan --samples-per-launch "$k" \
+            --output "$OUT/bench-spl$k-$i.json" >/dev/null 2>&1
+        python3 -c "import json;r=json.load(open('$OUT/bench-spl$k-$i.json'))[0];st=dict(r['stages']);print('new, $k samples a launch', 'trace %.4f s'%st['trace'], 'rays/s %.3e'%r['rays_per_s'], 'brf', r['image_brf'])"
     done
 done 2>&1 | tee "$OUT/trace.log"
 raw=scenes/perf/.trees-300k-raw.yaml

@@ -432,3 +432,43 @@ fn a_sweep_on_two_vulkan_workers_writes_the_one_device_table() {
         assert!(!out.status.success() && err.contains(why), "{err}");
     }
 }
+
+#[test]
+fn bench_samples_per_launch_changes_the_launches_not_the_image() {
+    let Some(vk) = vulkan() else { return };
+    let device = vk.device_info().index.to_string();
+    drop(vk);
+    let dir = tempfile::tempdir().expect("tempdir");
+    let row = |extra: &[&str], name: &str| -> serde_json::Value {
+        let out = dir.path().join(name);
+        let mut args = vec![
+            "bench",
+            "--trees",
+            "40",
+            "--backend",
+            "vulkan",
+            "--device",
+            &device,
+            "--pixels",
+            "16",
+            "--spp",
+            "3",
+            "--progress",
+            "none",
+            "--output",
+        ];
+        args.push(out.to_str().expect("utf-8"));
+        args.extend_from_slice(extra);
+        ok(&sylva(&args));
+        let rows: serde_json::Value = serde_json::from_slice(&read(&out)).expect("bench JSON");
+        rows[0].clone()
+    };
+    let whole = row(&[], "whole.json");
+    let single = row(&["--samples-per-launch", "1"], "single.json");
+    // 16 × 16 pixels, one sample a launch.
+    assert_eq!(single["paths_per_launch"], 256, "{single}");
+    assert_ne!(whole["paths_per_launch"], single["paths_per_launch"]);
+    // Each sample keeps its random stream, so the image means are the same to the bit.
+    assert_eq!(whole["image_brf"], single["image_brf"]);
+    assert_eq!(whole["spp"], 3);
+}

@@ -41,6 +41,8 @@ pub struct Measurement {
     pub device_memory_peak_bytes: Option<u64>,
     /// Acceleration-structure memory (compacted BLASes + TLAS, bytes), where reported.
     pub accel_bytes: Option<u64>,
+    /// Paths (pixels × samples) per launch, where the backend launches (Vulkan).
+    pub paths_per_launch: Option<u64>,
 }
 
 /// Renders `spec` on `renderer` and collects a [`Measurement`].
@@ -91,5 +93,6 @@ pub fn measure(
         generate_s: 0.0,
         device_memory_peak_bytes: None,
         accel_bytes: None,
+        paths_per_launch: None,
     })
 }

@@ -193,6 +193,11 @@ pub enum Command {
         /// Add a thermal band (TIR, 8–14 µm) to red + NIR: the cost of a TIR band.
         #[arg(long)]
         tir: bool,
+        /// Vulkan: samples per pixel traced by one launch (default: the renderer's, 2^24 paths a
+        /// launch on a GPU); 1 traces each sample in a launch of its own, one sample per
+        /// invocation. The images do not depend on it.
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+        samples_per_launch: Option<u32>,
         /// Progress: a bar on a terminal, plain lines elsewhere (auto), or bar, lines, none.
         #[arg(long, value_enum, default_value_t = ProgressMode::Auto)]
         progress: ProgressMode,

@@ -102,16 +102,20 @@ pub fn dispatch(cli: Cli, started: Instant) -> anyhow::Result<()> {
             device,
             output,
             tir,
+            samples_per_launch,
             progress,
         } => crate::commands::bench(
             &trees,
             &backend,
-            spp,
-            cpu_spp,
-            pixels,
+            BenchOptions {
+                spp,
+                cpu_spp,
+                pixels,
+                tir,
+                samples_per_launch,
+            },
             device.as_deref(),
             output.as_deref(),
-            tir,
             progress,
         ),
     }
@@ -373,25 +377,41 @@ fn devices() -> anyhow::Result<()> {
     Ok(())
 }
 
-#[allow(clippy::too_many_arguments)]
-fn bench(
-    trees: &[usize],
-    backends: &[String],
+/// What `sylva bench` renders, beside the tree counts and backends.
+struct BenchOptions {
     spp: u32,
     cpu_spp: Option<u32>,
     pixels: u32,
+    tir: bool,
+    samples_per_launch: Option<u32>,
+}
+
+fn bench(
+    trees: &[usize],
+    backends: &[String],
+    options: BenchOptions,
     device: Option<&str>,
     output: Option<&Path>,
-    tir: bool,
     progress: ProgressMode,
 ) -> anyhow::Result<()> {
+    let BenchOptions {
+        spp,
+        cpu_spp,
+        pixels,
+        tir,
+        samples_per_launch,
+    } = options;
     let bar = Reporter::new(progress, false);
     let mut rows = Vec::new();
     let mut renderers: Vec<BenchRenderer> = Vec::new();
     for name in backends {
         renderers.push(match name.as_str() {
             "vulkan" => {
-                BenchRenderer::Vulkan(Box::new(backend::vulkan(device, if tir { 3 } else { 2 })?))
+                let mut v = backend::vulkan(device, if tir { 3 } else { 2 })?;
+                if let Some(k) = samples_per_launch {
+                    v.set_paths_per_launch(u64::from(pixels).pow(2) * u64::from(k));
+                }
+                BenchRenderer::Vulkan(Box::new(v))
             }
             "cpu" => BenchRenderer::Cpu(sylva_cpu::CpuRenderer::new(None)),
             other => anyhow::bail!("unknown bench backend `{other}` (use vulkan, cpu)"),
@@ -423,6 +443,7 @@ fn bench(
                 sylva_bench::measure(r, &scene, &spec, &bar).map_err(|e| anyhow::anyhow!("{e}"))?;
             m.generate_s = generate_s;
             if let BenchRenderer::Vulkan(v) = renderer {
+                m.paths_per_launch = Some(v.paths_per_launch());
                 if let Some(stats) = v.last_stats() {
                     m.device_memory_peak_bytes = Some(stats.device_memory_peak_bytes);
                     m.accel_bytes = Some(stats.blas_bytes + stats.tlas_bytes);
