@@ -67,12 +67,20 @@ fn the_default_experiment_runs_end_to_end_and_writes_every_output() {
     assert_eq!(run["backend"], "cpu", "{run}");
     // Every top-level stage is recorded once, in order, and their sum is run.json's
     // `stages_seconds`, which cannot exceed the process's wall time up to run.json (the process
-    // start is read to 10 ms).
+    // start is read to 10 ms). The backend was set up while the scene was generated: its stage
+    // is marked so and left out of the sum, which counts the wait for it instead.
     let timings = run["timings"].as_array().expect("timings");
+    let during: Vec<(&str, &str)> = timings
+        .iter()
+        .filter_map(|t| Some((t["stage"].as_str()?, t["during"].as_str()?)))
+        .collect();
+    assert_eq!(during, [("backend_setup", "generate")], "{run}");
     let top: Vec<(&str, f64)> = timings
         .iter()
+        .filter(|t| {
+            sylva_render::counts_in_total(t["stage"].as_str().unwrap(), t["during"].as_str())
+        })
         .map(|t| (t["stage"].as_str().unwrap(), t["seconds"].as_f64().unwrap()))
-        .filter(|(s, _)| sylva_render::TOP_LEVEL_STAGES.contains(s))
         .collect();
     let names: Vec<&str> = top.iter().map(|(s, _)| *s).collect();
     assert_eq!(
@@ -81,7 +89,7 @@ fn the_default_experiment_runs_end_to_end_and_writes_every_output() {
             "process_start",
             "load",
             "generate",
-            "backend_setup",
+            "backend_wait",
             "check_render",
             "render",
             "scene_hash",

@@ -43,7 +43,7 @@ pub use experiment::{
 };
 pub use exr_file::ExrCompression;
 pub use limits::{Limits, LimitsDef};
-pub use metadata::{RunInfo, RunMetadata};
+pub use metadata::{Concurrent, RunInfo, RunMetadata};
 pub use output::{write_outputs, write_outputs_to, OutputReport};
 pub use results::{
     BandResult, Channel, ChannelKind, RunResult, SensorResult, SensorTable, ViewResult,

@@ -27,6 +27,38 @@ pub struct RunInfo {
     /// When the process started, if the caller knows it: `run.json` then has `wall_seconds`
     /// from it to writing `run.json`, to compare with `stages_seconds`.
     pub process_started: Option<std::time::Instant>,
+    /// Stages the caller timed on another thread while one of its own ran (the backend's
+    /// setup while the scene was generated).
+    pub concurrent: Option<Concurrent>,
+}
+
+/// Stages timed on another thread while the caller's stage `during` ran: `run.json` lists
+/// them after that stage, each marked `"during": STAGE`, and leaves them out of
+/// `stages_seconds` ([`sylva_render::counts_in_total`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Concurrent {
+    /// The caller's stage they ran alongside (`generate`, `read_scene`).
+    pub during: String,
+    /// Their timings.
+    pub timings: Vec<Timing>,
+}
+
+impl RunInfo {
+    /// Its timings as `run.json` lists them: the caller's, each followed by the stages that
+    /// ran alongside it ([`RunInfo::concurrent`]).
+    pub fn timings_meta(&self) -> Vec<TimingMeta> {
+        let mut out = Vec::with_capacity(self.timings.len());
+        for t in &self.timings {
+            out.push(TimingMeta::from(t));
+            if let Some(c) = self.concurrent.as_ref().filter(|c| c.during == t.stage) {
+                out.extend(c.timings.iter().map(|ct| TimingMeta {
+                    during: Some(c.during.clone()),
+                    ..TimingMeta::from(ct)
+                }));
+            }
+        }
+        out
+    }
 }
 
 /// The content of `run.json` (docs/EXPERIMENTS.md, "Outputs"); it serialises, field for
@@ -87,20 +119,26 @@ pub struct RunMetadata {
 
 impl RunMetadata {
     /// Sets the timings and the sums derived from them: `stages_seconds` over the top-level
-    /// stages, and `wall_seconds` from `process_started` to now.
+    /// stages that ran on their own ([`sylva_render::counts_in_total`]), and `wall_seconds`
+    /// from `process_started` to now.
     pub fn set_timings(
         &mut self,
         timings: Vec<TimingMeta>,
         process_started: Option<std::time::Instant>,
     ) {
-        self.stages_seconds = timings
-            .iter()
-            .filter(|t| sylva_render::TOP_LEVEL_STAGES.contains(&t.stage.as_str()))
-            .map(|t| t.seconds)
-            .sum();
+        self.stages_seconds = stages_total(&timings);
         self.timings = timings;
         self.wall_seconds = process_started.map(|t| t.elapsed().as_secs_f64());
     }
+}
+
+/// The sum of the stages that count in a run's total ([`sylva_render::counts_in_total`]).
+fn stages_total(timings: &[TimingMeta]) -> f64 {
+    timings
+        .iter()
+        .filter(|t| sylva_render::counts_in_total(&t.stage, t.during.as_deref()))
+        .map(|t| t.seconds)
+        .sum()
 }
 
 /// How a run's files were written: the experiment's `output:` options.
@@ -200,6 +238,10 @@ pub struct TimingMeta {
     pub stage: String,
     /// Seconds.
     pub seconds: f64,
+    /// The stage it ran alongside, on another thread, if any (then it is not in
+    /// `stages_seconds`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub during: Option<String>,
 }
 
 impl From<&Timing> for TimingMeta {
@@ -207,6 +249,7 @@ impl From<&Timing> for TimingMeta {
         TimingMeta {
             stage: t.stage.clone(),
             seconds: t.seconds,
+            during: None,
         }
     }
 }
@@ -270,5 +313,60 @@ impl MapMeta {
             height: g.height,
             z_ref: g.z_ref,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn timing(stage: &str, seconds: f64) -> Timing {
+        Timing {
+            stage: stage.into(),
+            seconds,
+        }
+    }
+
+    #[test]
+    fn stages_run_alongside_another_are_listed_after_it_and_left_out_of_the_total() {
+        let info = RunInfo {
+            timings: vec![
+                timing("load", 0.5),
+                timing("generate", 2.0),
+                timing("backend_wait", 0.25),
+            ],
+            concurrent: Some(Concurrent {
+                during: "generate".into(),
+                timings: vec![
+                    timing("vulkan_instance_device", 1.0),
+                    timing("pipeline", 1.25),
+                ],
+            }),
+            ..RunInfo::default()
+        };
+        let meta = info.timings_meta();
+        let listed: Vec<(&str, Option<&str>)> = meta
+            .iter()
+            .map(|t| (t.stage.as_str(), t.during.as_deref()))
+            .collect();
+        assert_eq!(
+            listed,
+            [
+                ("load", None),
+                ("generate", None),
+                ("vulkan_instance_device", Some("generate")),
+                ("pipeline", Some("generate")),
+                ("backend_wait", None),
+            ]
+        );
+        // The caller's timeline: load, generate, then the wait for what was left of the setup.
+        assert_eq!(stages_total(&meta), 2.75);
+        // Without the overlap the same stages all count.
+        let serial = RunInfo {
+            concurrent: None,
+            timings: vec![timing("generate", 2.0), timing("pipeline", 1.25)],
+            ..RunInfo::default()
+        };
+        assert_eq!(stages_total(&serial.timings_meta()), 3.25);
     }
 }

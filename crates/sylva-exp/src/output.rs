@@ -302,6 +302,7 @@ fn write_run_json(result: &RunResult, started: std::time::Instant, path: &Path) 
     timings.push(TimingMeta {
         stage: "write_outputs".into(),
         seconds: result.compute_seconds + started.elapsed().as_secs_f64(),
+        during: None,
     });
     meta.set_timings(timings, result.process_started);
     let mut json = serde_json::to_string_pretty(&meta).map_err(|e| Error::Output {

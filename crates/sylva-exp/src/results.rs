@@ -708,12 +708,8 @@ impl RunResult {
             notes: info.notes.clone(),
             spectral: exp.spectral.to_json(&exp.materials),
         };
-        let timings = info
-            .timings
-            .iter()
-            .chain(&render.timings)
-            .map(TimingMeta::from)
-            .collect();
+        let mut timings = info.timings_meta();
+        timings.extend(render.timings.iter().map(TimingMeta::from));
         metadata.set_timings(timings, info.process_started);
         Ok(RunResult {
             sensors,

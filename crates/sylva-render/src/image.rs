@@ -86,9 +86,11 @@ pub struct ViewImage {
 /// The top-level stages of a run, in order, whose sum is the run's wall time up to `run.json`:
 /// the process's start before any work, loading the experiment, reading or generating the
 /// scene, setting the backend up (Vulkan: `vulkan_instance_device` and `pipeline`; the rest
-/// of it `backend_setup`), checking the spec against the scene, the render, hashing the scene
-/// and writing the outputs. Every other stage (`trace`, `blas_build`, ...) lies inside one.
-pub const TOP_LEVEL_STAGES: [&str; 11] = [
+/// of it `backend_setup`), or waiting for that setup (`backend_wait`) where it ran on another
+/// thread while the scene was made, checking the spec against the scene, the render, hashing
+/// the scene and writing the outputs. Every other stage (`trace`, `blas_build`, ...) lies
+/// inside one.
+pub const TOP_LEVEL_STAGES: [&str; 12] = [
     "process_start",
     "load",
     "read_scene",
@@ -96,11 +98,19 @@ pub const TOP_LEVEL_STAGES: [&str; 11] = [
     "vulkan_instance_device",
     "pipeline",
     "backend_setup",
+    "backend_wait",
     "check_render",
     "render",
     "scene_hash",
     "write_outputs",
 ];
+
+/// Whether a recorded stage counts in the run's total (`run.json`'s `stages_seconds`): a
+/// top-level stage that did not run alongside another one. `during` names the stage it ran
+/// alongside, on another thread (the backend's setup while the scene was generated), if any.
+pub fn counts_in_total(stage: &str, during: Option<&str>) -> bool {
+    during.is_none() && TOP_LEVEL_STAGES.contains(&stage)
+}
 
 /// A named stage's wall-clock time.
 #[derive(Clone, Debug, PartialEq)]

@@ -18,10 +18,16 @@ pub fn choose(
     bands: usize,
 ) -> anyhow::Result<Chosen> {
     let chosen = sylva_backend::choose(backend, device, threads, bands)?;
+    print_notes(&chosen);
+    Ok(chosen)
+}
+
+/// Prints the notes of a backend choice (a fallback to the CPU, a pipeline-cache problem) to
+/// stderr.
+pub fn print_notes(chosen: &Chosen) {
     for n in &chosen.notes {
         eprintln!("note: {n}");
     }
-    Ok(chosen)
 }
 
 /// One sweep worker per selector, each making its Vulkan renderer (with the pipeline of `bands`

@@ -176,6 +176,7 @@ pub(crate) struct RunMeta {
     pub backend: String,
     pub device: String,
     pub sensors: Vec<SensorMeta>,
+    /// Stage and seconds, in order, without the stages run alongside another (`during`).
     pub timings: Vec<(String, f64)>,
 }
 
@@ -308,6 +309,11 @@ pub(crate) fn read_run_json(path: &Path) -> Result<RunMeta> {
     }
     let mut timings = Vec::new();
     for t in root.get("timings")?.arr()? {
+        // A stage run alongside another on another thread (`during`: the backend's setup while
+        // the scene was generated) is not part of the run's total, and no figure uses it.
+        if t.opt("during").is_some() {
+            continue;
+        }
         timings.push((t.get("stage")?.str()?.to_string(), t.get("seconds")?.f64()?));
     }
     Ok(RunMeta {
@@ -962,7 +968,7 @@ fn fmt_res(r: f64) -> String {
 /// Stages a renderer reports inside `render` that build the acceleration structure.
 const ACCEL_STAGES: [&str; 3] = ["bvh_build", "blas_build", "tlas_build"];
 /// The top-level stages of `run.json`, whose sum is the run's total.
-const TOP_STAGES: [&str; 11] = sylva_render::TOP_LEVEL_STAGES;
+const TOP_STAGES: [&str; 12] = sylva_render::TOP_LEVEL_STAGES;
 
 fn stage_sum(timings: &[(String, f64)], names: &[&str]) -> Option<f64> {
     let v: Vec<f64> = timings
