@@ -23,12 +23,7 @@ fn first_band_means_on_both(
     scene: &Scene,
     spec: &sylva_render::RenderSpec,
 ) -> ((f64, f64), (f64, f64)) {
-    let vk = r
-        .resolve_and_render(scene, spec, &NoProgress)
-        .expect("render");
-    let cpu = sylva_cpu::CpuRenderer::new(Some(2))
-        .resolve_and_render(scene, spec, &NoProgress)
-        .expect("cpu render");
+    let (vk, cpu) = render_on_both(r, scene, spec);
     (
         vk.views[0].bands[0].image_mean(),
         cpu.views[0].bands[0].image_mean(),

@@ -6,18 +6,11 @@ mod common;
 
 use common::*;
 use glam::{Affine3A, Quat, Vec3};
-use sylva_render::{NoProgress, Render, RenderSpec, Renderer};
+use sylva_render::{Render, RenderSpec};
 use sylva_scene::{Boundary, Instance, Mesh, Scene};
 
 fn both(scene: &Scene, spec: &RenderSpec) -> Option<(Render, Render)> {
-    let mut r = renderer()?;
-    let v = r
-        .resolve_and_render(scene, spec, &NoProgress)
-        .expect("vulkan render");
-    let c = sylva_cpu::CpuRenderer::new(Some(2))
-        .resolve_and_render(scene, spec, &NoProgress)
-        .expect("cpu render");
-    Some((v, c))
+    Some(render_on_both(&mut renderer()?, scene, spec))
 }
 
 /// Flat Lambertian ground: every sample is one primary ray, one shadow ray and one continuation

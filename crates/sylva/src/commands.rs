@@ -235,28 +235,24 @@ fn run(
     // thread while the scene is read or generated; the run then waits only for what is left of
     // it (`backend_wait`), and run.json lists the setup's stages as run `during` the scene's.
     let bands = exp.bands.len();
-    let (scene, mut chosen, waited) = std::thread::scope(|s| -> anyhow::Result<_> {
-        let setup = s.spawn(|| {
-            sylva_backend::choose(args.backend, args.device.as_deref(), args.threads, bands)
-        });
-        let scene = make_scene(&exp, scene_file, force, &mut info);
-        let t = Instant::now();
-        let chosen = setup
-            .join()
-            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
-        let waited = t.elapsed().as_secs_f64();
-        // A scene that cannot be made is the first error to report, as before the overlap.
-        Ok((scene?, chosen?, waited))
-    })?;
+    let ((scene, scene_stage), mut chosen, waited) =
+        std::thread::scope(|s| -> anyhow::Result<_> {
+            let setup = s.spawn(|| {
+                sylva_backend::choose(args.backend, args.device.as_deref(), args.threads, bands)
+            });
+            let scene = make_scene(&exp, scene_file, force, &mut info);
+            let t = Instant::now();
+            let chosen = setup
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+            let waited = t.elapsed().as_secs_f64();
+            // A scene that cannot be made is the first error to report, as before the overlap.
+            Ok((scene?, chosen?, waited))
+        })?;
     backend::print_notes(&chosen);
     info.notes.append(&mut chosen.notes);
     info.concurrent = Some(sylva_exp::Concurrent {
-        during: if scene_file.is_some() {
-            "read_scene"
-        } else {
-            "generate"
-        }
-        .into(),
+        during: scene_stage.into(),
         timings: std::mem::take(&mut chosen.timings),
     });
     info.timings.push(Timing {
@@ -306,22 +302,28 @@ fn run(
 
 /// The scene of `sylva run`: read from `scene_file` (its origin checked against the
 /// experiment's, `force` to go on where they differ) or generated from `exp`, with its stage
-/// timing and notes added to `info`.
+/// timing and notes added to `info`; returns it and the name of that stage.
 fn make_scene(
     exp: &sylva_exp::Experiment,
     scene_file: Option<&Path>,
     force: bool,
     info: &mut RunInfo,
-) -> anyhow::Result<Scene> {
+) -> anyhow::Result<(Scene, &'static str)> {
     let t = Instant::now();
+    let stage = if scene_file.is_some() {
+        "read_scene"
+    } else {
+        "generate"
+    };
+    let timing = || Timing {
+        stage: stage.into(),
+        seconds: t.elapsed().as_secs_f64(),
+    };
     match scene_file {
         Some(f) => {
             let (s, recorded) = sylva_scene::glb::read_with_provenance(f)
                 .with_context(|| format!("reading scene {}", f.display()))?;
-            info.timings.push(Timing {
-                stage: "read_scene".into(),
-                seconds: t.elapsed().as_secs_f64(),
-            });
+            info.timings.push(timing());
             info.scene_file = Some(f.to_path_buf());
             let notes = exp
                 .check_scene_origin(&s, recorded.as_ref(), f, force)
@@ -330,18 +332,15 @@ fn make_scene(
                 eprintln!("warning: {note}");
                 info.notes.push(note);
             }
-            Ok(s)
+            Ok((s, stage))
         }
         None => {
             let (s, report) = exp
                 .build_scene_with_report()
                 .map_err(|e| anyhow::anyhow!("{e}"))?;
-            info.timings.push(Timing {
-                stage: "generate".into(),
-                seconds: t.elapsed().as_secs_f64(),
-            });
+            info.timings.push(timing());
             print_generation(&report, &s);
-            Ok(s)
+            Ok((s, stage))
         }
     }
 }

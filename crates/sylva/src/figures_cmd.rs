@@ -309,12 +309,12 @@ pub(crate) fn read_run_json(path: &Path) -> Result<RunMeta> {
     }
     let mut timings = Vec::new();
     for t in root.get("timings")?.arr()? {
-        // A stage run alongside another on another thread (`during`: the backend's setup while
-        // the scene was generated) is not part of the run's total, and no figure uses it.
-        if t.opt("during").is_some() {
-            continue;
+        // Only the run's own timeline: a stage run alongside another on another thread (`during`:
+        // the backend's setup while the scene was generated) is in no figure and not in the
+        // run's total (`sylva_render::counts_in_total`).
+        if t.opt("during").is_none() {
+            timings.push((t.get("stage")?.str()?.to_string(), t.get("seconds")?.f64()?));
         }
-        timings.push((t.get("stage")?.str()?.to_string(), t.get("seconds")?.f64()?));
     }
     Ok(RunMeta {
         path: path.to_path_buf(),
@@ -967,8 +967,6 @@ fn fmt_res(r: f64) -> String {
 
 /// Stages a renderer reports inside `render` that build the acceleration structure.
 const ACCEL_STAGES: [&str; 3] = ["bvh_build", "blas_build", "tlas_build"];
-/// The top-level stages of `run.json`, whose sum is the run's total.
-const TOP_STAGES: [&str; 12] = sylva_render::TOP_LEVEL_STAGES;
 
 fn stage_sum(timings: &[(String, f64)], names: &[&str]) -> Option<f64> {
     let v: Vec<f64> = timings
@@ -1002,7 +1000,7 @@ pub(crate) fn run_row(run: &RunMeta) -> RunTimeRow {
             render - accel
         },
         write_s: stage_sum(t, &["write_outputs"]).unwrap_or(nan),
-        total_s: stage_sum(t, &TOP_STAGES).unwrap_or(nan),
+        total_s: stage_sum(t, &sylva_render::TOP_LEVEL_STAGES).unwrap_or(nan),
     }
 }
 

@@ -182,3 +182,19 @@ pub fn spec(bands: Vec<Band>, sun: (f64, f64), sensor: Sensor, seed: u64) -> Ren
         surround: sylva_render::Surround::NoData,
     }
 }
+
+/// `spec` of `scene` rendered by `r` and by the CPU renderer (2 threads), in that order.
+pub fn render_on_both(
+    r: &mut VulkanRenderer,
+    scene: &Scene,
+    spec: &RenderSpec,
+) -> (sylva_render::Render, sylva_render::Render) {
+    use sylva_render::{NoProgress, Renderer};
+    let vk = r
+        .resolve_and_render(scene, spec, &NoProgress)
+        .expect("vulkan render");
+    let cpu = sylva_cpu::CpuRenderer::new(Some(2))
+        .resolve_and_render(scene, spec, &NoProgress)
+        .expect("cpu render");
+    (vk, cpu)
+}
