@@ -27,9 +27,9 @@ pub struct RunInfo {
     /// When the process started, if the caller knows it: `run.json` then has `wall_seconds`
     /// from it to writing `run.json`, to compare with `stages_seconds`.
     pub process_started: Option<std::time::Instant>,
-    /// Stages the caller timed on another thread while one of its own ran (the backend's
-    /// setup while the scene was generated).
-    pub concurrent: Option<Concurrent>,
+    /// Stages timed on another thread while one of the run's own ran (the backend's setup
+    /// while the scene was generated, the scene's hash while it was rendered).
+    pub concurrent: Vec<Concurrent>,
 }
 
 /// Stages timed on another thread while the caller's stage `during` ran: `run.json` lists
@@ -37,20 +37,20 @@ pub struct RunInfo {
 /// `stages_seconds` ([`sylva_render::counts_in_total`]).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Concurrent {
-    /// The caller's stage they ran alongside (`generate`, `read_scene`).
+    /// The stage they ran alongside (`generate`, `read_scene`, `render`).
     pub during: String,
     /// Their timings.
     pub timings: Vec<Timing>,
 }
 
 impl RunInfo {
-    /// Its timings as `run.json` lists them: the caller's, each followed by the stages that
-    /// ran alongside it ([`RunInfo::concurrent`]).
+    /// Its timings as `run.json` lists them: in order, each followed by the stages that ran
+    /// alongside it ([`RunInfo::concurrent`]).
     pub fn timings_meta(&self) -> Vec<TimingMeta> {
         let mut out = Vec::with_capacity(self.timings.len());
         for t in &self.timings {
             out.push(TimingMeta::from(t));
-            if let Some(c) = self.concurrent.as_ref().filter(|c| c.during == t.stage) {
+            for c in self.concurrent.iter().filter(|c| c.during == t.stage) {
                 out.extend(c.timings.iter().map(|ct| TimingMeta {
                     during: Some(c.during.clone()),
                     ..TimingMeta::from(ct)
@@ -335,13 +335,13 @@ mod tests {
                 timing("generate", 2.0),
                 timing("backend_wait", 0.25),
             ],
-            concurrent: Some(Concurrent {
+            concurrent: vec![Concurrent {
                 during: "generate".into(),
                 timings: vec![
                     timing("vulkan_instance_device", 1.0),
                     timing("pipeline", 1.25),
                 ],
-            }),
+            }],
             ..RunInfo::default()
         };
         let meta = info.timings_meta();
@@ -363,7 +363,7 @@ mod tests {
         assert_eq!(stages_total(&meta), 2.75);
         // Without the overlap the same stages all count.
         let serial = RunInfo {
-            concurrent: None,
+            concurrent: Vec::new(),
             timings: vec![timing("generate", 2.0), timing("pipeline", 1.25)],
             ..RunInfo::default()
         };

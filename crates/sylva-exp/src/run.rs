@@ -8,7 +8,7 @@ use crate::atomic::{lock_output, RunFolder};
 use crate::error::Result;
 use crate::experiment::Experiment;
 use crate::georef::SceneFrame;
-use crate::metadata::RunInfo;
+use crate::metadata::{Concurrent, RunInfo};
 use crate::output::{write_outputs_to, OutputReport};
 use crate::results::RunResult;
 use std::path::PathBuf;
@@ -68,7 +68,8 @@ fn seconds_since(t: Instant, stage: &str) -> Timing {
 /// Renders `scene` (built for `exp`) with `renderer` and returns the result in memory: the
 /// spec is resolved against the scene once ([`Experiment::check_render`]) and that pass is
 /// what the renderer is handed. The metadata's timings are `opts.info`'s, then
-/// `check_render`, `render` and `scene_hash`, then the renderer's own.
+/// `check_render`, `render` (with `scene_hash`, computed alongside it), then the renderer's
+/// own.
 ///
 /// # Errors
 /// [`crate::Error::Invalid`] for an `--spp` override over the budget or a spec that does not
@@ -86,17 +87,32 @@ pub fn execute(
     let passes = exp.check_render(scene, opts.spp)?;
     let mut info = opts.info.clone();
     info.timings.push(seconds_since(t, "check_render"));
+    // The scene's hash is computed on its own thread while the scene renders (the render
+    // waits on the GPU, or leaves a core's worth of slack for a moment), so that it costs the
+    // run nothing; run.json lists it `during` the render.
     let t = Instant::now();
-    // More bands than one pass carries: passes over the same scene, put back together.
-    let render = sylva_render::render_bands(renderer, scene, &passes, opts.progress)?;
+    let (render, (scene_hash, hash_timing)) = std::thread::scope(|s| {
+        let hash = s.spawn(|| {
+            let t = Instant::now();
+            (scene.content_hash(), seconds_since(t, "scene_hash"))
+        });
+        // More bands than one pass carries: passes over the same scene, put back together.
+        let render = sylva_render::render_bands(renderer, scene, &passes, opts.progress);
+        let hashed = hash
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        (render, hashed)
+    });
+    let render = render?;
     info.timings.push(seconds_since(t, "render"));
+    info.concurrent.push(Concurrent {
+        during: "render".into(),
+        timings: vec![hash_timing],
+    });
     if info.spp_override.is_none() {
         info.spp_override = opts.spp;
     }
     info.origin = Some(scene.origin);
-    let t = Instant::now();
-    let scene_hash = scene.content_hash();
-    info.timings.push(seconds_since(t, "scene_hash"));
     RunResult::new(exp, &scene_hash, &SceneFrame::of(scene), &render, &info)
 }
 

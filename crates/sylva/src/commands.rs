@@ -251,7 +251,7 @@ fn run(
         })?;
     backend::print_notes(&chosen);
     info.notes.append(&mut chosen.notes);
-    info.concurrent = Some(sylva_exp::Concurrent {
+    info.concurrent.push(sylva_exp::Concurrent {
         during: scene_stage.into(),
         timings: std::mem::take(&mut chosen.timings),
     });
