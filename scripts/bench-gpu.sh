@@ -5,6 +5,7 @@
 #   - the cost per band: scenes/bench/hyperspectral-8 against -211, render stage (issue 16);
 #   - `sylva bench --trees 300000` trace and rays/s, BEFORE against NEW alternating, and NEW with
 #     1 and 4 samples a launch instead of all 16 in one (issue 17.5);
+#   - pipeline creation with no cache, BEFORE against NEW (issue 17.2 and 17.6);
 #   - write_outputs of perf/trees-300k: defaults (BEFORE and NEW), and NEW with
 #     `exr_compression: none, quicklooks: false` (issue 17.3);
 #   - scripts/bench-e2e.sh: cold, Sylva-cache and warm runs, and the oasis LUT (issue 17.6).
@@ -46,6 +47,17 @@ for i in $(seq "$ROUNDS"); do
         python3 -c "import json;r=json.load(open('$OUT/bench-spl$k-$i.json'))[0];st=dict(r['stages']);print('new, $k samples a launch', 'trace %.4f s'%st['trace'], 'rays/s %.3e'%r['rays_per_s'], 'brf', r['image_brf'])"
     done
 done 2>&1 | tee "$OUT/trace.log"
+# Pipeline creation with no cache at all (Sylva's empty, the driver's off), BEFORE against NEW:
+# NEW leaves the directional-BRF code out of a pipeline whose pass has no such sensor.
+cold=$(mktemp -d)
+for i in $(seq "$ROUNDS"); do
+    for b in "${bins[@]}"; do
+        rm -rf "${cold:?}"/*
+        SYLVA_CACHE_DIR="$cold" __GL_SHADER_DISK_CACHE=0 "$(binary "$b")" run scenes/perf/trees-300k.yaml \
+            --backend vulkan -q --output "$OUT/cold-$b" >/dev/null && stages "$OUT/cold-$b/run.json" "$b cold pipeline"
+    done
+done 2>&1 | tee "$OUT/cold-pipeline.log"
+rm -rf "$cold"
 raw=scenes/perf/.trees-300k-raw.yaml
 sed "s#^output: .*#output: {dir: ../../out/perf/trees-300k-raw, exr_compression: none, quicklooks: false}#" \
     scenes/perf/trees-300k.yaml > "$raw"

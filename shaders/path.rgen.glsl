@@ -39,6 +39,9 @@ layout(push_constant, scalar) uniform LaunchBlock { GpuLaunch launch; };
 // The pass's band count, fixed when the pipeline is created (one pipeline per count), so that
 // the driver unrolls every band loop to exactly the bands in use and keeps them in registers.
 layout(constant_id = 0) const uint N_BANDS = MAX_BANDS;
+// Whether the pass has a directional-BRF sensor, fixed with the pipeline: without one the
+// driver drops brf_cell's code, and compiles the pipeline several times faster.
+layout(constant_id = 1) const bool HAS_BRF = true;
 
 layout(location = 0) rayPayloadEXT HitPayload hit;
 layout(location = 1) rayPayloadEXT uint shadow_occluded;
@@ -314,9 +317,19 @@ void brf_cell(GpuCamera cam, uint col, uint row, Prism prism, bool periodic) {
                     total += abs(g);
                     any_back = any_back || g < 0.0;
                 }
-                radiance_from(x, n_f, mi, rng, prism, periodic, front);
-                if (any_back) {
-                    radiance_from(x, -n_f, mi, rng, prism, periodic, back);
+                // The front's radiance, then the back's where a direction sees it: one
+                // path loop in the code for both sides (the driver compiles it once).
+                uint sides = any_back ? 2u : 1u;
+                for (uint side = 0u; side < sides; ++side) {
+                    float l[MAX_BANDS];
+                    radiance_from(x, side == 0u ? n_f : -n_f, mi, rng, prism, periodic, l);
+                    for (uint b = 0u; b < MAX_BANDS; ++b) {
+                        if (side == 0u) {
+                            front[b] = l[b];
+                        } else {
+                            back[b] = l[b];
+                        }
+                    }
                 }
             }
         }
@@ -356,7 +369,7 @@ void main() {
     uint stream = launch.stream + z;
     uint pixels = launch.width * launch.height;
     GpuCamera cam = cameras[view];
-    if (cam.kind == CAMERA_BRF) {
+    if (HAS_BRF && cam.kind == CAMERA_BRF) {
         brf_cell(cam, col, row, prism, periodic);
         atomicAdd(ray_counters[pixel % RAY_COUNTER_SLOTS], g_rays);
         return;

@@ -5,7 +5,7 @@
 #![warn(missing_docs)]
 
 use std::time::Instant;
-use sylva_render::{Renderer, Timing};
+use sylva_render::{PassShape, Renderer, Timing};
 use sylva_vk::{DeviceSelector, VulkanOptions, VulkanRenderer};
 
 /// Why no renderer (or device list) could be made.
@@ -76,7 +76,7 @@ pub struct Chosen {
 
 /// Builds the renderer for `backend` on `device` (a name or index from `sylva devices`;
 /// `None`: the best one), with `threads` CPU threads (`None`: all) and a Vulkan pipeline for
-/// `bands` bands (the run's band count, so that the render compiles no pipeline).
+/// passes of `shape` (the run's, so that the render compiles no pipeline).
 ///
 /// # Errors
 /// [`Error::Unavailable`] for `vulkan` without a usable device (the message names what is
@@ -85,7 +85,7 @@ pub fn choose(
     backend: Backend,
     device: Option<&str>,
     threads: Option<usize>,
-    bands: usize,
+    shape: PassShape,
 ) -> Result<Chosen> {
     let t0 = Instant::now();
     let gpu = |r: VulkanRenderer| {
@@ -105,12 +105,12 @@ pub fn choose(
     };
     match backend {
         Backend::Cpu => Ok(on_cpu(Vec::new())),
-        Backend::Vulkan => Ok(gpu(vulkan(device, bands)?)),
+        Backend::Vulkan => Ok(gpu(vulkan(device, shape)?)),
         Backend::Auto => {
             let selector = device
                 .map(DeviceSelector::parse)
                 .unwrap_or(DeviceSelector::Auto);
-            match VulkanRenderer::with_options(selector, &options(bands)) {
+            match VulkanRenderer::with_options(selector, &options(shape)) {
                 Ok(r) => Ok(gpu(r)),
                 Err(e) => Ok(on_cpu(vec![format!(
                     "vulkan unavailable ({e}): rendered on cpu"
@@ -129,21 +129,21 @@ fn remainder(t0: Instant, timed: &[Timing]) -> Timing {
     }
 }
 
-/// The Vulkan renderer's options for `bands` bands.
-pub fn options(bands: usize) -> VulkanOptions {
+/// The Vulkan renderer's options for passes of `shape`.
+pub fn options(shape: PassShape) -> VulkanOptions {
     VulkanOptions {
-        bands,
+        shape,
         ..VulkanOptions::default()
     }
 }
 
 /// A Vulkan renderer on the named device, else a hardware GPU, else any ray-tracing device,
-/// with the pipeline for `bands` bands.
+/// with the pipeline for passes of `shape`.
 ///
 /// # Errors
 /// [`Error::Unavailable`] when none opens.
-pub fn vulkan(device: Option<&str>, bands: usize) -> Result<VulkanRenderer> {
-    let open = |s: DeviceSelector| VulkanRenderer::with_options(s, &options(bands));
+pub fn vulkan(device: Option<&str>, shape: PassShape) -> Result<VulkanRenderer> {
+    let open = |s: DeviceSelector| VulkanRenderer::with_options(s, &options(shape));
     let made = match device {
         Some(d) => open(DeviceSelector::parse(d)),
         None => open(DeviceSelector::Auto).or_else(|e| {
@@ -242,7 +242,7 @@ mod tests {
 
     #[test]
     fn cpu_is_chosen_without_a_device_and_times_its_setup() {
-        let c = choose(Backend::Cpu, None, Some(1), 2).unwrap();
+        let c = choose(Backend::Cpu, None, Some(1), PassShape::new(2, false)).unwrap();
         assert_eq!(c.renderer.backend(), "cpu");
         assert!(c.notes.is_empty());
         assert_eq!(c.timings.len(), 1);

@@ -278,6 +278,12 @@ pub(crate) fn wrap_xy(xy: [f64; 2], tile: &Tile) -> [f64; 2] {
 }
 
 impl Experiment {
+    /// What a backend specialises its code for to render this experiment (its first pass):
+    /// known before the scene, so that a renderer can prepare while the scene is made.
+    pub fn pass_shape(&self) -> sylva_render::PassShape {
+        self.render_spec(None).shape()
+    }
+
     /// The render spec: bands, sun, sensors (a principal-plane sweep is one view per signed
     /// zenith, labelled `vz+30`), depth settings and seed; `spp_override` replaces every
     /// sensor's `spp`.

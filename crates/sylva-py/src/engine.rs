@@ -114,14 +114,14 @@ impl Engine {
         (self.scenes.builds(), self.renders, self.accel_builds)
     }
 
-    /// The renderer, made on first use for `bands` bands, as `sylva run` makes it.
-    fn renderer(&mut self, bands: usize) -> Result<(), Error> {
+    /// The renderer, made on first use for passes of `shape`, as `sylva run` makes it.
+    fn renderer(&mut self, shape: sylva_render::PassShape) -> Result<(), Error> {
         if self.renderer.is_none() {
             let chosen = sylva_backend::choose(
                 self.options.backend.0,
                 self.options.device.as_deref(),
                 self.options.threads,
-                bands,
+                shape,
             )
             .map_err(|e| {
                 Error::Render(sylva_render::Error::Backend {
@@ -160,7 +160,7 @@ impl Engine {
         progress: &dyn Progress,
     ) -> Result<Outcome, Error> {
         exp.check_spp_override(spp)?;
-        self.renderer(exp.bands.len())?;
+        self.renderer(exp.pass_shape())?;
         let t = Instant::now();
         let (scene, built) = self.scenes.scene(exp)?;
         let mut info = RunInfo {
@@ -222,7 +222,7 @@ impl Engine {
         progress: &dyn Progress,
     ) -> Result<Vec<SummaryRow>, Error> {
         exp.check_spp_override(spp)?;
-        self.renderer(exp.bands.len())?;
+        self.renderer(exp.pass_shape())?;
         let (scene, _) = self.scenes.scene(exp)?;
         let passes = exp.check_render(scene, spp)?;
         let renderer = self.renderer.as_mut().expect("made above");

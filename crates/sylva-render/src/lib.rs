@@ -20,7 +20,7 @@ mod spec;
 pub use chunks::render_bands;
 pub use error::{Error, Result, SensorField};
 pub use image::{counts_in_total, BandImage, Render, Timing, ViewImage, TOP_LEVEL_STAGES};
-pub use pass::{Pass, PassCamera, PassMaterial, PassView};
+pub use pass::{Pass, PassCamera, PassMaterial, PassShape, PassView};
 pub use planck::planck_table;
 pub use spec::{Band, BandKind, RenderSpec, Sensor, SensorKind, StderrTarget, Sun, Surround, View};
 

@@ -104,6 +104,29 @@ pub struct Pass {
     pub spec: RenderSpec,
 }
 
+/// What a backend specialises its code for: a pass's band count and whether it traces a
+/// directional-BRF sensor. The Vulkan renderer compiles one pipeline per shape; a pass without
+/// a directional-BRF sensor gets one without that code, which the driver compiles several
+/// times faster.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct PassShape {
+    /// Bands of the pass, 1 to [`MAX_BANDS`].
+    pub bands: usize,
+    /// Whether the pass has a directional-BRF sensor ([`PassCamera::Brf`]).
+    pub brf: bool,
+}
+
+impl PassShape {
+    /// The shape of a pass over `bands` bands (more than one pass carries: the first pass's,
+    /// [`MAX_BANDS`]), with or without a directional-BRF sensor.
+    pub fn new(bands: usize, brf: bool) -> PassShape {
+        PassShape {
+            bands: bands.clamp(1, MAX_BANDS),
+            brf,
+        }
+    }
+}
+
 /// A [`Error::Sensor`] about `field` of sensor `sensor`.
 fn sensor_err(sensor: &str, field: SensorField, message: impl Into<String>) -> Error {
     Error::Sensor {
@@ -114,6 +137,11 @@ fn sensor_err(sensor: &str, field: SensorField, message: impl Into<String>) -> E
 }
 
 impl Pass {
+    /// What a backend specialises its code for to render this pass.
+    pub fn shape(&self) -> PassShape {
+        self.spec.shape()
+    }
+
     /// Resolves `spec` for `scene`. The pass is for this scene only: a renderer is handed both.
     ///
     /// # Errors
@@ -633,5 +661,44 @@ mod tests {
         }
         let pass = Pass::new(&scene, &spec(camera(60.0), 1, 0.0)).expect("a good camera");
         assert_eq!(pass.spec.sensors[0].name, "s", "the pass keeps its spec");
+    }
+
+    #[test]
+    fn a_pass_shape_counts_its_bands_and_sees_a_directional_brf_sensor() {
+        let ortho = SensorKind::Orthographic {
+            resolution_m: 1.0,
+            footprint: None,
+            z_ref: None,
+        };
+        let mut images = spec(ortho, 1, 0.0);
+        assert_eq!(images.shape(), PassShape::new(1, false));
+        let mut both = images.clone();
+        both.sensors
+            .push(spec(SensorKind::Brf { cells: 4 }, 1, 0.0).sensors[0].clone());
+        assert_eq!(
+            both.shape(),
+            PassShape {
+                bands: 1,
+                brf: true
+            }
+        );
+        // More bands than one pass carries: the first pass's shape.
+        images.bands = vec![images.bands[0].clone(); MAX_BANDS + 3];
+        assert_eq!(images.shape().bands, MAX_BANDS);
+        assert_eq!(PassShape::new(0, false).bands, 1);
+        let periodic = Scene::new(Tile {
+            x: [0.0, 10.0],
+            y: [0.0, 10.0],
+            boundary: Boundary::Periodic,
+        });
+        let pass = Pass::new(&periodic, &both).expect("a periodic scene takes a brf sensor");
+        assert_eq!(
+            pass.shape(),
+            PassShape {
+                bands: 1,
+                brf: true
+            }
+        );
+        assert!(pass.views.iter().any(|v| v.camera == PassCamera::Brf));
     }
 }

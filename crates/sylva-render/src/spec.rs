@@ -199,3 +199,15 @@ pub struct RenderSpec {
     /// What a primary ray that meets no surface sees.
     pub surround: Surround,
 }
+
+impl RenderSpec {
+    /// What a backend specialises its code for to render this spec (with more bands than one
+    /// pass carries: its first pass).
+    pub fn shape(&self) -> crate::PassShape {
+        let brf = self
+            .sensors
+            .iter()
+            .any(|s| matches!(s.kind, SensorKind::Brf { .. }));
+        crate::PassShape::new(self.bands.len(), brf)
+    }
+}

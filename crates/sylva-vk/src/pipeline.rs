@@ -5,6 +5,7 @@ use crate::device::Context;
 use crate::error::{vkr, Error, Result};
 use crate::shaders;
 use ash::vk;
+use sylva_render::PassShape;
 
 /// Binding numbers of set 0, as `shaders/include/layout.glsl` defines them.
 pub(crate) mod binding {
@@ -54,10 +55,10 @@ fn align_up(v: u64, a: u64) -> u64 {
 }
 
 impl RtPipeline {
-    /// Creates the pipeline for passes of `n_bands` bands (the raygen shader's specialisation
-    /// constant `N_BANDS`) from the embedded SPIR-V and fills its shader binding table.
-    /// Compiled pipelines come from and go into `cache`.
-    pub fn new(ctx: &Context, n_bands: u32, cache: vk::PipelineCache) -> Result<RtPipeline> {
+    /// Creates the pipeline for passes of `shape` (the raygen shader's specialisation
+    /// constants `N_BANDS` and `HAS_BRF`) from the embedded SPIR-V and fills its shader binding
+    /// table. Compiled pipelines come from and go into `cache`.
+    pub fn new(ctx: &Context, shape: PassShape, cache: vk::PipelineCache) -> Result<RtPipeline> {
         let d = &ctx.device;
         let rt_stages = vk::ShaderStageFlags::RAYGEN_KHR | vk::ShaderStageFlags::CLOSEST_HIT_KHR;
         let storage = |b: u32, stages: vk::ShaderStageFlags| {
@@ -130,11 +131,16 @@ impl RtPipeline {
                 .module(m)
                 .name(c"main")
         };
-        let spec_entries = [vk::SpecializationMapEntry::default()
-            .constant_id(0)
-            .offset(0)
-            .size(4)];
-        let spec_data = n_bands.to_le_bytes();
+        // constant_id 0: N_BANDS (uint), 1: HAS_BRF (bool, a VkBool32).
+        let spec_entries = [0u32, 1].map(|id| {
+            vk::SpecializationMapEntry::default()
+                .constant_id(id)
+                .offset(4 * id)
+                .size(4)
+        });
+        let mut spec_data = [0u8; 8];
+        spec_data[..4].copy_from_slice(&(shape.bands as u32).to_le_bytes());
+        spec_data[4..].copy_from_slice(&vk::Bool32::from(shape.brf).to_le_bytes());
         let spec = vk::SpecializationInfo::default()
             .map_entries(&spec_entries)
             .data(&spec_data);

@@ -15,7 +15,8 @@ use sylva_optics::gpu::{
 };
 use sylva_render::brf_moments::{direction_bands, moments};
 use sylva_render::{
-    rounds, BandImage, Pass, PassCamera, Progress, Render, RenderSpec, Renderer, Timing, ViewImage,
+    rounds, BandImage, Pass, PassCamera, PassShape, Progress, Render, RenderSpec, Renderer, Timing,
+    ViewImage,
 };
 use sylva_scene::Scene;
 
@@ -88,7 +89,7 @@ struct SceneCache {
 
 /// The Vulkan ray-tracing renderer (PHYSICS.md on the GPU).
 ///
-/// Created once per device. The pipelines (one per band count) and the last scene's device
+/// Created once per device. The pipelines (one per [`PassShape`]) and the last scene's device
 /// geometry (its BLASes, TLAS and triangle table) are kept between [`Renderer::render`] calls:
 /// a render whose scene has the same [`Scene::geometry_hash`] as the previous one (a sweep over
 /// optics, temperatures, sun or views) reuses them and re-uploads only the pass constants and
@@ -98,7 +99,7 @@ pub struct VulkanRenderer {
     // Field order is drop order: the cached structures and the pipelines before the pipeline
     // cache and the context that owns the device.
     cache: Option<SceneCache>,
-    /// One pipeline per band count (index n − 1), created when first needed.
+    /// One pipeline per pass shape ([`pipeline_slot`]), created when first needed.
     pipelines: Vec<Option<RtPipeline>>,
     pipeline_cache: PipelineCache,
     ctx: Context,
@@ -112,22 +113,28 @@ pub struct VulkanRenderer {
 /// How [`VulkanRenderer::with_options`] sets the renderer up.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct VulkanOptions {
-    /// The band count whose pipeline is created with the renderer (a run's band count), so that
-    /// a broken driver fails at once and the render itself compiles nothing. Other band counts
-    /// get theirs when first rendered. Clamped to 1..=[`sylva_optics::MAX_BANDS`].
-    pub bands: usize,
+    /// The pass shape whose pipeline is created with the renderer (a run's band count and
+    /// whether it has a directional-BRF sensor), so that a broken driver fails at once and the
+    /// render itself compiles nothing. Other shapes get theirs when first rendered.
+    pub shape: PassShape,
     /// Where compiled pipelines persist between processes.
     pub pipeline_cache: CacheDir,
 }
 
 impl Default for VulkanOptions {
-    /// Red + NIR, the common pass; the platform cache folder.
+    /// Red + NIR images without a directional-BRF sensor, the common pass; the platform cache
+    /// folder.
     fn default() -> Self {
         VulkanOptions {
-            bands: 2,
+            shape: PassShape::new(2, false),
             pipeline_cache: CacheDir::Platform,
         }
     }
+}
+
+/// The index of `shape`'s pipeline in [`VulkanRenderer`]'s table.
+fn pipeline_slot(shape: PassShape) -> usize {
+    2 * (shape.bands - 1) + usize::from(shape.brf)
 }
 
 impl VulkanRenderer {
@@ -160,10 +167,10 @@ impl VulkanRenderer {
             &ctx.cache_key,
             options.pipeline_cache.resolve(),
         )?;
-        let bands = options.bands.clamp(1, sylva_optics::MAX_BANDS);
+        let shape = PassShape::new(options.shape.bands, options.shape.brf);
         let mut pipelines: Vec<Option<RtPipeline>> =
-            (0..sylva_optics::MAX_BANDS).map(|_| None).collect();
-        pipelines[bands - 1] = Some(RtPipeline::new(&ctx, bands as u32, pipeline_cache.raw)?);
+            (0..2 * sylva_optics::MAX_BANDS).map(|_| None).collect();
+        pipelines[pipeline_slot(shape)] = Some(RtPipeline::new(&ctx, shape, pipeline_cache.raw)?);
         pipeline_cache.save();
         let pipeline_t = timing("pipeline", t0);
         let paths_per_launch = if ctx.info.device_type == crate::DeviceType::Cpu {
@@ -327,12 +334,13 @@ impl VulkanRenderer {
         progress: &dyn Progress,
     ) -> Result<Render> {
         let n = pass.n_bands;
+        let slot = pipeline_slot(pass.shape());
         let mut timings = Vec::new();
-        if self.pipelines[n - 1].is_none() {
-            // A band count other than the one created with the renderer.
+        if self.pipelines[slot].is_none() {
+            // A shape other than the one created with the renderer.
             let t0 = Instant::now();
             let raw = self.pipeline_cache.raw;
-            self.pipelines[n - 1] = Some(RtPipeline::new(&self.ctx, n as u32, raw)?);
+            self.pipelines[slot] = Some(RtPipeline::new(&self.ctx, pass.shape(), raw)?);
             self.pipeline_cache.save();
             timings.push(timing("render_pipeline", t0));
         }
@@ -403,7 +411,7 @@ impl VulkanRenderer {
         stats.tlas_bytes = cache.tlas.buffer.size;
         stats.tlas_instances = cache.tlas_instances;
         let (tlas, tri_buf) = (&cache.tlas, &cache.triangles);
-        let pipeline = self.pipelines[n - 1].as_ref().expect("created above");
+        let pipeline = self.pipelines[slot].as_ref().expect("created above");
         let ctx = &self.ctx;
 
         // Sum and count buffers, sized for the largest launch: an image's 2 × bands sums per

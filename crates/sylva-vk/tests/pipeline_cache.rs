@@ -59,7 +59,7 @@ fn the_spec() -> RenderSpec {
 
 fn open(dir: CacheDir) -> Option<VulkanRenderer> {
     let options = VulkanOptions {
-        bands: 2,
+        shape: sylva_render::PassShape::new(2, false),
         pipeline_cache: dir,
     };
     device_or_skip(|s| VulkanRenderer::with_options(s.clone(), &options))

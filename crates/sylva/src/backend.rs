@@ -1,7 +1,7 @@
 //! The CLI's side of the backend choice, which lives in [`sylva_backend`] (shared with the
 //! Python package): printing its notes, and the workers of a sweep on several devices.
 
-use sylva_render::Renderer;
+use sylva_render::{PassShape, Renderer};
 use sylva_vk::{DeviceSelector, VulkanRenderer};
 
 pub use sylva_backend::{sweep_devices, vulkan, Backend, Chosen};
@@ -15,9 +15,9 @@ pub fn choose(
     backend: Backend,
     device: Option<&str>,
     threads: Option<usize>,
-    bands: usize,
+    shape: PassShape,
 ) -> anyhow::Result<Chosen> {
-    let chosen = sylva_backend::choose(backend, device, threads, bands)?;
+    let chosen = sylva_backend::choose(backend, device, threads, shape)?;
     print_notes(&chosen);
     Ok(chosen)
 }
@@ -30,9 +30,9 @@ pub fn print_notes(chosen: &Chosen) {
     }
 }
 
-/// One sweep worker per selector, each making its Vulkan renderer (with the pipeline of `bands`
-/// bands) on its own thread.
-pub fn sweep_workers(devices: &[DeviceSelector], bands: usize) -> Vec<sylva_sweep::Worker> {
+/// One sweep worker per selector, each making its Vulkan renderer (with the pipeline for
+/// passes of `shape`) on its own thread.
+pub fn sweep_workers(devices: &[DeviceSelector], shape: PassShape) -> Vec<sylva_sweep::Worker> {
     devices
         .iter()
         .enumerate()
@@ -46,7 +46,7 @@ pub fn sweep_workers(devices: &[DeviceSelector], bands: usize) -> Vec<sylva_swee
             sylva_sweep::Worker {
                 label: format!("worker {i} ({what})"),
                 make: Box::new(move || {
-                    VulkanRenderer::with_options(sel, &sylva_backend::options(bands))
+                    VulkanRenderer::with_options(sel, &sylva_backend::options(shape))
                         .map(|r| Box::new(r) as Box<dyn Renderer>)
                         .map_err(|e| e.to_string())
                 }),

@@ -7,7 +7,7 @@ use anyhow::Context;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use sylva_exp::{ExecuteOptions, Experiment, RunInfo, RunOptions, RunReport, SceneReport};
-use sylva_render::Timing;
+use sylva_render::{PassShape, Timing};
 use sylva_scene::{Scene, SceneStats};
 
 /// Runs the parsed command; `started` is when the process started (for `run.json`'s wall time).
@@ -234,11 +234,11 @@ fn run(
     // The backend (Vulkan: loading the driver, the device, the pipeline) is set up on its own
     // thread while the scene is read or generated; the run then waits only for what is left of
     // it (`backend_wait`), and run.json lists the setup's stages as run `during` the scene's.
-    let bands = exp.bands.len();
+    let shape = exp.pass_shape();
     let ((scene, scene_stage), mut chosen, waited) =
         std::thread::scope(|s| -> anyhow::Result<_> {
             let setup = s.spawn(|| {
-                sylva_backend::choose(args.backend, args.device.as_deref(), args.threads, bands)
+                sylva_backend::choose(args.backend, args.device.as_deref(), args.threads, shape)
             });
             let scene = make_scene(&exp, scene_file, force, &mut info);
             let t = Instant::now();
@@ -440,7 +440,8 @@ fn bench(
     for name in backends {
         renderers.push(match name.as_str() {
             "vulkan" => {
-                let mut v = backend::vulkan(device, if tir { 3 } else { 2 })?;
+                let mut v =
+                    backend::vulkan(device, PassShape::new(if tir { 3 } else { 2 }, false))?;
                 if let Some(k) = samples_per_launch {
                     v.set_paths_per_launch(u64::from(pixels).pow(2) * u64::from(k));
                 }
@@ -548,7 +549,7 @@ fn sweep(
     };
     let (report, backend_name) = match devices {
         Some(devices) => {
-            let workers = backend::sweep_workers(&devices, sweep.base.bands.len());
+            let workers = backend::sweep_workers(&devices, sweep.base.pass_shape());
             if !args.quiet {
                 eprintln!(
                     "sweeping on {} devices: {}",
@@ -570,7 +571,7 @@ fn sweep(
                 args.backend,
                 args.device.as_deref(),
                 args.threads,
-                sweep.base.bands.len(),
+                sweep.base.pass_shape(),
             )?;
             info.notes.append(&mut chosen.notes);
             opts.info = info;
