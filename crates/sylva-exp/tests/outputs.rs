@@ -312,7 +312,8 @@ fn run_json_describes_the_run() {
         .iter()
         .map(|t| t["stage"].as_str().expect("stage"))
         .collect();
-    // The caller's stages (with the whole render), then the backend's, then the writing.
+    // The caller's stages (with the whole render, and the scene's hash computed alongside it),
+    // then the backend's, then the writing.
     assert_eq!(
         stages,
         [
@@ -324,10 +325,12 @@ fn run_json_describes_the_run() {
             "write_outputs"
         ]
     );
-    // `stages_seconds` sums the top-level stages (all but the backend's `trace`); without a
-    // process start from the caller there is no wall time.
+    assert_eq!(j["timings"][3]["during"], "render");
+    // `stages_seconds` sums the top-level stages that ran on their own (all but the hash,
+    // which ran during the render, and the backend's `trace`); without a process start from
+    // the caller there is no wall time.
     let seconds = |i: usize| j["timings"][i]["seconds"].as_f64().expect("seconds");
-    let top = seconds(0) + seconds(1) + seconds(2) + seconds(3) + seconds(5);
+    let top = seconds(0) + seconds(1) + seconds(2) + seconds(5);
     let sum = j["stages_seconds"].as_f64().expect("stages_seconds");
     assert!((sum - top).abs() <= 1e-12 * top.max(1.0), "{sum} vs {top}");
     assert!(j["wall_seconds"].is_null(), "{}", j["wall_seconds"]);
