@@ -149,7 +149,7 @@ impl Pass {
     /// a material without temperatures, a footprint that is not a whole number of pixels, an
     /// image over [`MAX_VIEW_PIXELS`], zero spp, or angles out of range.
     pub fn new(scene: &Scene, spec: &RenderSpec) -> Result<Pass> {
-        scene.validate()?;
+        let bounds = scene.validated_bounds()?;
         let n = spec.bands.len();
         if n == 0 || n > MAX_BANDS {
             return Err(Error::Spec(format!(
@@ -220,7 +220,6 @@ impl Pass {
             }
             materials.push(pm);
         }
-        let bounds = scene.bounds();
         let (zlo, zhi) = if bounds.is_empty() {
             (0.0, 0.0)
         } else {

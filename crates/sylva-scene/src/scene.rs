@@ -202,6 +202,15 @@ impl Scene {
     /// # Errors
     /// [`Error::Invalid`] describing the first problem found.
     pub fn validate(&self) -> Result<()> {
+        self.validated_bounds().map(|_| ())
+    }
+
+    /// [`Scene::validate`], returning the world bounds ([`Scene::bounds`]) it computed to check
+    /// them, so that a caller that needs both walks the instances once.
+    ///
+    /// # Errors
+    /// As [`Scene::validate`].
+    pub fn validated_bounds(&self) -> Result<Aabb> {
         let t = &self.tile;
         if !(t.x[0] < t.x[1] && t.y[0] < t.y[1] && t.x.iter().chain(&t.y).all(|v| v.is_finite())) {
             return Err(Error::Invalid(format!(
@@ -280,7 +289,7 @@ impl Scene {
                     .map_err(Error::Invalid)?;
             }
         }
-        Ok(())
+        Ok(b)
     }
 
     /// A content hash (BLAKE3, hex) of the geometry, materials, tile, origin and ground: two
