@@ -67,9 +67,9 @@ fn the_default_experiment_runs_end_to_end_and_writes_every_output() {
     assert_eq!(run["backend"], "cpu", "{run}");
     // Every top-level stage is recorded once, in order, and their sum is run.json's
     // `stages_seconds`, which cannot exceed the process's wall time up to run.json (the process
-    // start is read to 10 ms). The backend was set up while the scene was generated, and the
-    // scene hashed while it rendered: those stages are marked so and left out of the sum, which
-    // counts the wait for the backend instead.
+    // start is read to 10 ms). The backend was set up (and the Planck tables built) while the
+    // scene was generated, and the scene hashed while it rendered: those stages are marked so
+    // and left out of the sum, which counts the wait for the setup instead.
     let timings = run["timings"].as_array().expect("timings");
     let during: Vec<(&str, &str)> = timings
         .iter()
@@ -77,7 +77,11 @@ fn the_default_experiment_runs_end_to_end_and_writes_every_output() {
         .collect();
     assert_eq!(
         during,
-        [("backend_setup", "generate"), ("scene_hash", "render")],
+        [
+            ("backend_setup", "generate"),
+            ("planck_tables", "generate"),
+            ("scene_hash", "render")
+        ],
         "{run}"
     );
     let top: Vec<(&str, f64)> = timings

@@ -284,6 +284,16 @@ impl Experiment {
         self.render_spec(None).shape()
     }
 
+    /// Builds the thermal bands' Planck tables into the process's cache
+    /// ([`sylva_render::planck_table`]), where [`Experiment::check_render`] then finds them:
+    /// `sylva run` calls it on a thread of its own while the scene is made (a box band's table
+    /// takes about 20 ms, a 1 nm response's more).
+    pub fn prepare_planck_tables(&self) {
+        for band in &self.bands {
+            band.planck_table();
+        }
+    }
+
     /// The render spec: bands, sun, sensors (a principal-plane sweep is one view per signed
     /// zenith, labelled `vz+30`), depth settings and seed; `spp_override` replaces every
     /// sensor's `spp`.

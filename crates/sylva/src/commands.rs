@@ -197,6 +197,13 @@ const FLAT_WARN_NODES: usize = 100_000;
 /// Above this many drawn triangles a flattened export gets a warning.
 const FLAT_WARN_TRIANGLES: u64 = 100_000_000;
 
+/// What the thread of `handle` returned; its panic goes on in the caller.
+fn joined<T>(handle: std::thread::ScopedJoinHandle<'_, T>) -> T {
+    handle
+        .join()
+        .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+}
+
 fn run(
     path: &Path,
     scene_file: Option<&Path>,
@@ -232,28 +239,38 @@ fn run(
         ..RunInfo::default()
     };
     // The backend (Vulkan: loading the driver, the device, the pipeline) is set up on its own
-    // thread while the scene is read or generated; the run then waits only for what is left of
-    // it (`backend_wait`), and run.json lists the setup's stages as run `during` the scene's.
+    // thread while the scene is read or generated, and so are the thermal bands' Planck tables
+    // (which check_render would build); the run then waits only for what is left of them
+    // (`backend_wait`), and run.json lists their stages as run `during` the scene's.
     let shape = exp.pass_shape();
-    let ((scene, scene_stage), mut chosen, waited) =
+    let ((scene, scene_stage), mut chosen, tables, waited) =
         std::thread::scope(|s| -> anyhow::Result<_> {
             let setup = s.spawn(|| {
                 sylva_backend::choose(args.backend, args.device.as_deref(), args.threads, shape)
             });
+            let tables = s.spawn(|| {
+                let t = Instant::now();
+                exp.prepare_planck_tables();
+                Timing {
+                    stage: "planck_tables".into(),
+                    seconds: t.elapsed().as_secs_f64(),
+                }
+            });
             let scene = make_scene(&exp, scene_file, force, &mut info);
             let t = Instant::now();
-            let chosen = setup
-                .join()
-                .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+            let chosen = joined(setup);
+            let tables = joined(tables);
             let waited = t.elapsed().as_secs_f64();
             // A scene that cannot be made is the first error to report, as before the overlap.
-            Ok((scene?, chosen?, waited))
+            Ok((scene?, chosen?, tables, waited))
         })?;
     backend::print_notes(&chosen);
     info.notes.append(&mut chosen.notes);
+    let mut setup = std::mem::take(&mut chosen.timings);
+    setup.push(tables);
     info.concurrent.push(sylva_exp::Concurrent {
         during: scene_stage.into(),
-        timings: std::mem::take(&mut chosen.timings),
+        timings: setup,
     });
     info.timings.push(Timing {
         stage: "backend_wait".into(),
