@@ -21,12 +21,26 @@ fn main() {
 }
 
 /// When the process started: now less its age where the system tells it (Linux `/proc`, to
-/// 10 ms), else now.
+/// 10 ms), else now. A process older than its own executable began as another program that
+/// then exec'ed this one (`cargo run` builds the binary, then runs it in its own process): its
+/// age would count that program's work (the build), so its start is taken as now.
 fn process_started() -> std::time::Instant {
     let now = std::time::Instant::now();
     process_age()
+        .filter(|&age| !built_since(age))
         .and_then(|age| now.checked_sub(age))
         .unwrap_or(now)
+}
+
+/// Whether the running executable was written after a process of age `age` started.
+fn built_since(age: std::time::Duration) -> bool {
+    let Some(start) = std::time::SystemTime::now().checked_sub(age) else {
+        return false;
+    };
+    std::env::current_exe()
+        .and_then(std::fs::metadata)
+        .and_then(|m| m.modified())
+        .is_ok_and(|written| written > start)
 }
 
 /// The process's age from `/proc/self/stat` (start time in clock ticks after boot) and
@@ -85,4 +99,25 @@ fn install_panic_message() {
             eprintln!("{}", std::backtrace::Backtrace::force_capture());
         }
     }));
+}
+
+#[cfg(test)]
+mod tests {
+    use std::time::Duration;
+
+    #[test]
+    fn a_process_older_than_its_executable_did_not_start_as_it() {
+        // The test binary was written before this process started, and long after a process
+        // of ten years' age would have.
+        assert!(!super::built_since(Duration::ZERO));
+        assert!(super::built_since(Duration::from_secs(10 * 365 * 86_400)));
+        if cfg!(target_os = "linux") {
+            let age = super::process_age().expect("Linux tells a process's age");
+            assert!(
+                !super::built_since(age),
+                "this process started after its build"
+            );
+            assert!(age < Duration::from_secs(3600), "{age:?}");
+        }
+    }
 }
