@@ -323,12 +323,10 @@ void brf_cell(GpuCamera cam, uint col, uint row, Prism prism, bool periodic) {
                 for (uint side = 0u; side < sides; ++side) {
                     float l[MAX_BANDS];
                     radiance_from(x, side == 0u ? n_f : -n_f, mi, rng, prism, periodic, l);
-                    for (uint b = 0u; b < MAX_BANDS; ++b) {
-                        if (side == 0u) {
-                            front[b] = l[b];
-                        } else {
-                            back[b] = l[b];
-                        }
+                    if (side == 0u) {
+                        front = l;
+                    } else {
+                        back = l;
                     }
                 }
             }

@@ -334,13 +334,14 @@ impl VulkanRenderer {
         progress: &dyn Progress,
     ) -> Result<Render> {
         let n = pass.n_bands;
-        let slot = pipeline_slot(pass.shape());
+        let shape = pass.shape();
+        let slot = pipeline_slot(shape);
         let mut timings = Vec::new();
         if self.pipelines[slot].is_none() {
             // A shape other than the one created with the renderer.
             let t0 = Instant::now();
             let raw = self.pipeline_cache.raw;
-            self.pipelines[slot] = Some(RtPipeline::new(&self.ctx, pass.shape(), raw)?);
+            self.pipelines[slot] = Some(RtPipeline::new(&self.ctx, shape, raw)?);
             self.pipeline_cache.save();
             timings.push(timing("render_pipeline", t0));
         }
