@@ -21,11 +21,10 @@ stages() {
     python3 - "$1" <<'EOF'
 import json, sys
 r = json.load(open(sys.argv[1] + "/run.json"))
-top = ["process_start", "load", "read_scene", "generate", "vulkan_instance_device", "pipeline",
-       "backend_setup", "backend_wait", "check_render", "render", "scene_hash", "write_outputs"]
-t = [(x["stage"] + (" (during %s)" % x["during"] if "during" in x else ""), x["stage"], x["seconds"])
+# Every stage as run.json lists it (the top-level ones and those inside them, such as trace).
+t = [(x["stage"] + (" (during %s)" % x["during"] if "during" in x else ""), x["seconds"])
      for x in r["timings"]]
-print("  " + ", ".join(f"{n} {v:.3f}" for n, s, v in t if s in top or s == "trace"),
+print("  " + ", ".join(f"{n} {v:.3f}" for n, v in t),
       f"| stages {r.get('stages_seconds', float('nan')):.3f} s, wall to run.json {r.get('wall_seconds') or float('nan'):.3f} s")
 EOF
 }
