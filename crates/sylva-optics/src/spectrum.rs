@@ -347,44 +347,133 @@ impl Response {
         Ok(num / den)
     }
 
-    /// The response-weighted mean of `f(λ_µm)`: ∫ r f dλ / ∫ r dλ. A box band gives exactly
-    /// [`crate::thermal::band_radiance`]'s quadrature; a table integrates each segment between
-    /// its knots (where r is linear) by 4-point Gauss–Legendre on pieces of at most 10 nm (one
-    /// piece per segment of a 1 nm table; Planck's relative change over 10 nm of the thermal
-    /// infrared is ~1e-3, so the rule's error is far below 1e-12).
+    /// The response-weighted mean of `f(λ_µm)`: ∫ r f dλ / ∫ r dλ, by
+    /// [`Response::mean_rule`]. Build the rule once where one response meets many `f`.
     pub fn mean_of(&self, f: impl Fn(f64) -> f64) -> f64 {
-        match self {
-            Response::Box { range_um } => crate::thermal::band_mean_of(*range_um, f),
-            Response::Table(_) => {
-                let knots = self.knots();
-                let (mut num, mut den) = (0.0, 0.0);
-                for k in knots.windows(2) {
-                    let (a, b) = (k[0], k[1]);
-                    let n = ((b - a) / 10.0).ceil().max(1.0) as usize;
-                    let h = (b - a) / n as f64;
-                    for i in 0..n {
-                        let mid = a + (i as f64 + 0.5) * h;
-                        for (x, w) in GL_NODES.iter().zip(GL_WEIGHTS) {
-                            let nm = mid + 0.5 * h * x;
-                            let r = self.at(nm);
-                            num += w * 0.5 * h * r * f(nm / 1000.0);
-                            den += w * 0.5 * h * r;
+        self.mean_rule().mean_of(f)
+    }
+
+    /// The quadrature rule of [`Response::mean_of`]: 8-point Gauss–Legendre on equal pieces
+    /// of at most [`RULE_PIECE_UM`] across the support, with weights that carry the response.
+    ///
+    /// A box's weights are the Gauss–Legendre ones. A table's are those of product
+    /// integration: node k's weight is ∫ r ℓ_k dλ / ∫ r dλ, with ℓ_k the Lagrange polynomial
+    /// of the node's piece, integrated between the table's knots (where r is linear) by 4-point
+    /// Gauss–Legendre on pieces of at most 10 nm. The rule is exact for `f` of degree 7 on each
+    /// piece (a box's for degree 15); for Planck's function it stays within 1e-12 of the direct
+    /// integral over every segment for every bundled thermal band (the tests), while a 1 nm
+    /// table costs 160 nodes per µm instead of 4 per segment. A table that is 0 everywhere has
+    /// NaN weights.
+    pub fn mean_rule(&self) -> MeanRule {
+        let [a, b] = self.support_um();
+        let n = (((b - a) / RULE_PIECE_UM).ceil() as usize).max(1);
+        let h = (b - a) / n as f64;
+        let mut rule = MeanRule {
+            nodes_um: Vec::with_capacity(8 * n),
+            weights: Vec::with_capacity(8 * n),
+        };
+        for i in 0..n {
+            let mid = a + (i as f64 + 0.5) * h;
+            for (x, w) in GL8_NODES.iter().zip(GL8_WEIGHTS) {
+                rule.nodes_um.push(mid + 0.5 * h * x);
+                rule.weights.push(w * 0.5 * h / (b - a));
+            }
+        }
+        if let Response::Table(s) = self {
+            rule.weights.iter_mut().for_each(|w| *w = 0.0);
+            let mut den = 0.0;
+            for k in self.knots().windows(2) {
+                let (ka, kb) = (k[0], k[1]);
+                let m = ((kb - ka) / 10.0).ceil().max(1.0) as usize;
+                let hk = (kb - ka) / m as f64;
+                for j in 0..m {
+                    let kmid = ka + (j as f64 + 0.5) * hk;
+                    for (x, w) in GL_NODES.iter().zip(GL_WEIGHTS) {
+                        let nm = kmid + 0.5 * hk * x;
+                        let wr = w * 0.5 * hk * s.at(nm);
+                        den += wr;
+                        // The node's piece, and its place there on [−1, 1].
+                        let l = nm / 1000.0;
+                        let i = (((l - a) / h) as usize).min(n - 1);
+                        let u = (l - (a + (i as f64 + 0.5) * h)) / (0.5 * h);
+                        for (q, weight) in rule.weights[8 * i..8 * i + 8].iter_mut().enumerate() {
+                            *weight += wr * lagrange8(q, u);
                         }
                     }
                 }
-                num / den
             }
+            rule.weights.iter_mut().for_each(|w| *w /= den);
         }
+        rule
     }
 }
 
-pub(crate) const GL_NODES: [f64; 4] = [
+/// The widest piece (µm) of [`Response::mean_rule`].
+pub const RULE_PIECE_UM: f64 = 0.05;
+
+/// The Lagrange polynomial of 8-point Gauss–Legendre node `k` at `u` in [−1, 1].
+fn lagrange8(k: usize, u: f64) -> f64 {
+    let xk = GL8_NODES[k];
+    GL8_NODES
+        .iter()
+        .enumerate()
+        .filter(|&(m, _)| m != k)
+        .map(|(_, &xm)| (u - xm) / (xk - xm))
+        .product()
+}
+
+/// A quadrature rule for a response-weighted mean ([`Response::mean_rule`]): nodes λᵢ (µm) and
+/// weights wᵢ that sum to 1, with Σ wᵢ f(λᵢ) ≈ ∫ r f dλ / ∫ r dλ.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeanRule {
+    nodes_um: Vec<f64>,
+    weights: Vec<f64>,
+}
+
+impl MeanRule {
+    /// The nodes (µm) and their weights.
+    pub fn nodes(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.nodes_um
+            .iter()
+            .copied()
+            .zip(self.weights.iter().copied())
+    }
+
+    /// Σ wᵢ f(λᵢ): the response-weighted mean of `f(λ_µm)`.
+    pub fn mean_of(&self, f: impl Fn(f64) -> f64) -> f64 {
+        self.nodes().map(|(l, w)| w * f(l)).sum()
+    }
+}
+
+/// 8-point Gauss–Legendre on [−1, 1] (exact to degree 15).
+const GL8_NODES: [f64; 8] = [
+    -0.960_289_856_497_536_3,
+    -0.796_666_477_413_626_7,
+    -0.525_532_409_916_329,
+    -0.183_434_642_495_649_8,
+    0.183_434_642_495_649_8,
+    0.525_532_409_916_329,
+    0.796_666_477_413_626_7,
+    0.960_289_856_497_536_3,
+];
+const GL8_WEIGHTS: [f64; 8] = [
+    0.101_228_536_290_376_3,
+    0.222_381_034_453_374_5,
+    0.313_706_645_877_887_3,
+    0.362_683_783_378_362,
+    0.362_683_783_378_362,
+    0.313_706_645_877_887_3,
+    0.222_381_034_453_374_5,
+    0.101_228_536_290_376_3,
+];
+/// 4-point Gauss–Legendre on [−1, 1] (exact to degree 7).
+const GL_NODES: [f64; 4] = [
     -0.861_136_311_594_052_6,
     -0.339_981_043_584_856_3,
     0.339_981_043_584_856_3,
     0.861_136_311_594_052_6,
 ];
-pub(crate) const GL_WEIGHTS: [f64; 4] = [
+const GL_WEIGHTS: [f64; 4] = [
     0.347_854_845_137_453_9,
     0.652_145_154_862_546_1,
     0.652_145_154_862_546_1,
@@ -533,6 +622,73 @@ mod tests {
 
     fn spec(nm: &[f64], v: &[f64]) -> Spectrum {
         Spectrum::new(nm.to_vec(), v.to_vec(), Bounds::NonNegative).unwrap()
+    }
+
+    #[test]
+    fn the_mean_rule_is_exact_for_degree_15_on_one_piece_and_degree_7_on_many() {
+        // One piece (0.04 µm): the mean of (λ − 10)^15 over [10, 10.04] is 0.04^15 / 16.
+        let one = Response::Box {
+            range_um: [10.0, 10.04],
+        };
+        let got = one.mean_of(|l| (l - 10.0).powi(15));
+        let exact = 0.04f64.powi(15) / 16.0;
+        assert!((got / exact - 1.0).abs() < 1e-12, "{got} {exact}");
+        // 120 pieces over [8, 14]: the mean of λ^7 is (14^8 − 8^8) / (8 · 6).
+        let many = Response::Box {
+            range_um: [8.0, 14.0],
+        };
+        let got = many.mean_of(|l| l.powi(7));
+        let exact = (14f64.powi(8) - 8f64.powi(8)) / 48.0;
+        assert!((got / exact - 1.0).abs() < 1e-13, "{got} {exact}");
+        let weights: f64 = many.mean_rule().nodes().map(|(_, w)| w).sum();
+        assert!((weights - 1.0).abs() < 1e-14, "{weights}");
+    }
+
+    /// ∫ r f dλ / ∫ r dλ by 4-point Gauss–Legendre on pieces of at most 1 nm between the
+    /// table's knots: the direct sum that the product rule of `mean_rule` stands in for.
+    fn direct_mean(s: &Spectrum, f: impl Fn(f64) -> f64) -> f64 {
+        let (mut num, mut den) = (0.0, 0.0);
+        for k in s.wavelengths_nm().windows(2) {
+            let m = (k[1] - k[0]).ceil().max(1.0) as usize;
+            let h = (k[1] - k[0]) / m as f64;
+            for j in 0..m {
+                let mid = k[0] + (j as f64 + 0.5) * h;
+                for (x, w) in GL_NODES.iter().zip(GL_WEIGHTS) {
+                    let nm = mid + 0.5 * h * x;
+                    num += w * s.at(nm) * f(nm / 1000.0);
+                    den += w * s.at(nm);
+                }
+            }
+        }
+        num / den
+    }
+
+    #[test]
+    fn a_tables_product_rule_matches_the_direct_integral_of_planck() {
+        // Every bundled thermal band (1 nm and 50 nm tables) and a coarse triangle whose knots
+        // fall inside the rule's pieces, at the ends and middle of the Planck tables' range.
+        let mut tables: Vec<Spectrum> = crate::srf::THERMAL_SENSORS
+            .iter()
+            .flat_map(|name| {
+                crate::srf::sensor(name)
+                    .unwrap()
+                    .iter()
+                    .map(|b| b.1.clone())
+            })
+            .collect();
+        tables.push(spec(&[10_013.0, 10_337.0, 11_091.0], &[0.0, 1.0, 0.0]));
+        for s in tables {
+            let r = Response::Table(s.clone());
+            let rule = r.mean_rule();
+            for t in [150.0, 300.0, 450.0] {
+                let got = rule.mean_of(|l| crate::thermal::planck(l, t));
+                let exact = direct_mean(&s, |l| crate::thermal::planck(l, t));
+                assert!((got / exact - 1.0).abs() < 1e-12, "{t} K: {got} {exact}");
+            }
+            let got = rule.mean_of(|l| l);
+            let exact = direct_mean(&s, |l| l);
+            assert!((got / exact - 1.0).abs() < 1e-13, "centre {got} {exact}");
+        }
     }
 
     #[test]

@@ -7,52 +7,63 @@
 //! ([`response_radiance`]). [`PlanckTable`] tabulates L and dL/dT so that per-pixel inversion is
 //! a cubic Hermite solve, accurate to far below 1e-4 K.
 
-use crate::spectrum::{Response, GL_NODES, GL_WEIGHTS};
+use crate::spectrum::{MeanRule, Response};
 
 /// First radiation constant for radiance, 2hc² (W m² sr⁻¹).
 pub const C1: f64 = 2.0 * 6.626_070_15e-34 * 299_792_458.0 * 299_792_458.0;
 /// Second radiation constant, hc/k (m K).
 pub const C2: f64 = 6.626_070_15e-34 * 299_792_458.0 / 1.380_649e-23;
 
+/// Planck's law at one wavelength, with the wavelength's factors worked out once: B_λ(T) =
+/// scale / (exp(c / T) − 1) with scale = C1 / λ⁵ (per µm) and c = C2 / λ.
+#[derive(Clone, Copy, Debug)]
+struct PlanckAt {
+    scale: f64,
+    c: f64,
+}
+
+impl PlanckAt {
+    fn new(lambda_um: f64) -> Self {
+        let l = lambda_um * 1e-6;
+        PlanckAt {
+            scale: C1 / l.powi(5) * 1e-6,
+            c: C2 / l,
+        }
+    }
+
+    /// B_λ at `t_k`, W m⁻² sr⁻¹ µm⁻¹.
+    fn radiance(self, t_k: f64) -> f64 {
+        self.scale / (self.c / t_k).exp_m1()
+    }
+
+    /// B_λ and ∂B_λ/∂T at `t_k`.
+    fn radiance_and_dt(self, t_k: f64) -> (f64, f64) {
+        let x = self.c / t_k;
+        let em1 = x.exp_m1();
+        let b = self.scale / em1;
+        (b, b * (x / t_k) * (em1 + 1.0) / em1)
+    }
+}
+
 /// Planck's spectral radiance B_λ at wavelength `lambda_um` (µm) and temperature `t_k` (K), in
 /// W m⁻² sr⁻¹ µm⁻¹.
 pub fn planck(lambda_um: f64, t_k: f64) -> f64 {
-    let l = lambda_um * 1e-6;
-    let x = C2 / (l * t_k);
-    C1 / (l.powi(5) * x.exp_m1()) * 1e-6
+    PlanckAt::new(lambda_um).radiance(t_k)
 }
 
 /// ∂B_λ/∂T at `lambda_um` and `t_k`, in W m⁻² sr⁻¹ µm⁻¹ K⁻¹.
 pub fn planck_dt(lambda_um: f64, t_k: f64) -> f64 {
-    let l = lambda_um * 1e-6;
-    let x = C2 / (l * t_k);
-    let em1 = x.exp_m1();
-    C1 / l.powi(5) * 1e-6 * (x / t_k) * (em1 + 1.0) / (em1 * em1)
-}
-
-/// The mean of `f(λ_µm)` over the box [λ1, λ2] (µm): composite 4-point Gauss–Legendre.
-pub(crate) fn band_mean_of(range_um: [f64; 2], f: impl Fn(f64) -> f64) -> f64 {
-    let [a, b] = range_um;
-    let n = 256;
-    let h = (b - a) / n as f64;
-    let mut sum = 0.0;
-    for i in 0..n {
-        let mid = a + (i as f64 + 0.5) * h;
-        for k in 0..4 {
-            sum += GL_WEIGHTS[k] * f(mid + 0.5 * h * GL_NODES[k]);
-        }
-    }
-    sum * 0.5 * h / (b - a)
+    PlanckAt::new(lambda_um).radiance_and_dt(t_k).1
 }
 
 /// Band-mean spectral radiance over `range_um` = [λ1, λ2] (µm) at `t_k`, W m⁻² sr⁻¹ µm⁻¹.
 pub fn band_radiance(range_um: [f64; 2], t_k: f64) -> f64 {
-    band_mean_of(range_um, |l| planck(l, t_k))
+    response_radiance(&Response::Box { range_um }, t_k)
 }
 
 /// d(band radiance)/dT, W m⁻² sr⁻¹ µm⁻¹ K⁻¹.
 pub fn band_radiance_dt(range_um: [f64; 2], t_k: f64) -> f64 {
-    band_mean_of(range_um, |l| planck_dt(l, t_k))
+    response_radiance_dt(&Response::Box { range_um }, t_k)
 }
 
 /// Response-weighted band radiance ∫ r B_λ dλ / ∫ r dλ at `t_k`, W m⁻² sr⁻¹ µm⁻¹; a box
@@ -69,13 +80,18 @@ pub fn response_radiance_dt(response: &Response, t_k: f64) -> f64 {
 /// The temperature whose response-weighted band radiance is `radiance` (bisection on the
 /// exact integral); NaN for non-positive radiance.
 pub fn response_temperature_exact(response: &Response, radiance: f64) -> f64 {
+    temperature_exact(&response.mean_rule(), radiance)
+}
+
+/// [`response_temperature_exact`] with the response's rule built.
+fn temperature_exact(rule: &MeanRule, radiance: f64) -> f64 {
     if radiance.is_nan() || radiance <= 0.0 {
         return f64::NAN;
     }
     let (mut lo, mut hi) = (1.0f64, 20_000.0f64);
     for _ in 0..80 {
         let mid = 0.5 * (lo + hi);
-        if response_radiance(response, mid) < radiance {
+        if rule.mean_of(|l| planck(l, mid)) < radiance {
             lo = mid;
         } else {
             hi = mid;
@@ -107,6 +123,8 @@ pub fn centre_temperature(centre_um: f64, radiance: f64) -> f64 {
 #[derive(Clone, Debug)]
 pub struct PlanckTable {
     response: Response,
+    /// The response's quadrature rule, built once.
+    rule: MeanRule,
     t0: f64,
     dt: f64,
     l: Vec<f64>,
@@ -138,11 +156,18 @@ impl PlanckTable {
     pub fn for_response(response: Response) -> Self {
         let dt = 0.5;
         let n = ((Self::T_MAX - Self::T_MIN) / dt) as usize + 1;
-        let t = |i: usize| Self::T_MIN + i as f64 * dt;
-        let l: Vec<f64> = (0..n).map(|i| response_radiance(&response, t(i))).collect();
-        let dl: Vec<f64> = (0..n)
-            .map(|i| response_radiance_dt(&response, t(i)))
-            .collect();
+        let rule = response.mean_rule();
+        let nodes: Vec<(PlanckAt, f64)> =
+            rule.nodes().map(|(l, w)| (PlanckAt::new(l), w)).collect();
+        let (l, dl): (Vec<f64>, Vec<f64>) = (0..n)
+            .map(|i| {
+                let t = Self::T_MIN + i as f64 * dt;
+                nodes.iter().fold((0.0, 0.0), |(l, dl), (p, w)| {
+                    let (b, db) = p.radiance_and_dt(t);
+                    (l + w * b, dl + w * db)
+                })
+            })
+            .unzip();
         let cubic = (1..n)
             .map(|i| {
                 let (l0, l1) = (l[i - 1], l[i]);
@@ -175,6 +200,7 @@ impl PlanckTable {
             key0,
             key_shift,
             response,
+            rule,
         }
     }
 
@@ -205,7 +231,7 @@ impl PlanckTable {
 
     /// Band radiance at `t_k` (exact integral; cheap enough for per-material constants).
     pub fn radiance(&self, t_k: f64) -> f64 {
-        response_radiance(&self.response, t_k)
+        self.rule.mean_of(|l| planck(l, t_k))
     }
 
     /// Brightness temperature of `radiance` (K), to better than 1e-6 K inside the table; NaN for
@@ -235,8 +261,8 @@ impl PlanckTable {
         }
         let last = self.l.len() - 1;
         if radiance < self.l[0] || radiance > self.l[last] {
-            let t = response_temperature_exact(&self.response, radiance);
-            return (t, response_radiance_dt(&self.response, t));
+            let t = temperature_exact(&self.rule, radiance);
+            return (t, self.exact_dt(t));
         }
         let i = self.cell(radiance);
         let [c0, c1, c2, c3] = self.cubic[i - 1];
@@ -270,6 +296,11 @@ impl PlanckTable {
         (t, radiance_stderr / dl_dt)
     }
 
+    /// d(band radiance)/dT at `t_k` by the exact integral.
+    fn exact_dt(&self, t_k: f64) -> f64 {
+        self.rule.mean_of(|l| planck_dt(l, t_k))
+    }
+
     /// d(band radiance)/dT at `t_k`: linear interpolation of the tabulated derivative inside
     /// the table (relative error below 1e-4 from 150 K up, cheap enough per pixel; ample for a
     /// standard error), the exact integral
@@ -277,7 +308,7 @@ impl PlanckTable {
     pub fn radiance_dt(&self, t_k: f64) -> f64 {
         let last = self.dl.len() - 1;
         if !(Self::T_MIN..=Self::T_MAX).contains(&t_k) {
-            return response_radiance_dt(&self.response, t_k);
+            return self.exact_dt(t_k);
         }
         // x ≥ 0 here, so truncation is the floor.
         let x = (t_k - self.t0) / self.dt;
