@@ -125,6 +125,8 @@ pub struct PlanckTable {
     response: Response,
     /// The response's quadrature rule, built once.
     rule: MeanRule,
+    /// [`PlanckTable::centre_um`], worked out once.
+    centre_um: f64,
     t0: f64,
     dt: f64,
     l: Vec<f64>,
@@ -199,6 +201,10 @@ impl PlanckTable {
             start,
             key0,
             key_shift,
+            centre_um: match &response {
+                Response::Box { range_um } => 0.5 * (range_um[0] + range_um[1]),
+                Response::Table(_) => rule.mean_of(|l| l),
+            },
             response,
             rule,
         }
@@ -217,10 +223,7 @@ impl PlanckTable {
     /// The band's centre (µm) for the band-centre approximation: (λ1 + λ2)/2 of a box, the
     /// response-weighted mean wavelength ∫ r λ dλ / ∫ r dλ of a table.
     pub fn centre_um(&self) -> f64 {
-        match &self.response {
-            Response::Box { range_um } => 0.5 * (range_um[0] + range_um[1]),
-            r => r.mean_of(|l| l),
-        }
+        self.centre_um
     }
 
     /// The band-centre brightness temperature of `radiance` ([`centre_temperature`] at
