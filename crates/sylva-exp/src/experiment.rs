@@ -287,7 +287,7 @@ impl Experiment {
     /// Builds the thermal bands' Planck tables into the process's cache
     /// ([`sylva_render::planck_table`]), where [`Experiment::check_render`] then finds them:
     /// `sylva run` calls it on a thread of its own while the scene is made (a box band's table
-    /// takes about 20 ms, a 1 nm response's more).
+    /// takes about 3 ms on one core, a 1 nm response table such as Landsat 8 TIRS B10 about 9 ms).
     pub fn prepare_planck_tables(&self) {
         for band in &self.bands {
             band.planck_table();
