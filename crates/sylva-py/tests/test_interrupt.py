@@ -13,7 +13,10 @@ import pytest
 import sylva
 
 LONG_RUN = r"""
-import sys, sylva
+import signal, sys, sylva
+# A parent that ran us in the background of a non-interactive shell (`cmd &`) hands SIGINT
+# down ignored, and Python then installs no handler: restore Python's own.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 exp = sylva.Experiment.from_yaml(sys.argv[1])
 print("rendering", flush=True)
 try:
