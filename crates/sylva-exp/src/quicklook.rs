@@ -55,10 +55,7 @@ pub fn reflective_channels(
         .iter()
         .enumerate()
         .filter(|(b, _)| reflective.get(*b).copied().unwrap_or(false))
-        .filter_map(|(b, r)| {
-            r.as_ref()
-                .map(|r| (b, r.support_nm(), r.mean_of(|l| l) * 1e3))
-        })
+        .filter_map(|(b, r)| r.as_ref().map(|r| (b, r.support_nm(), r.centre_um() * 1e3)))
         .collect();
     let nearest = |target: f64| {
         placed

@@ -359,7 +359,7 @@ impl Spectral {
                 let mut o = serde_json::json!({"name": name, "response": source});
                 if let Some(r) = r {
                     o["support_um"] = serde_json::json!(r.support_um());
-                    o["centre_um"] = serde_json::json!(r.mean_of(|l| l));
+                    o["centre_um"] = serde_json::json!(r.centre_um());
                 }
                 o
             })

@@ -368,43 +368,52 @@ impl Response {
         let [a, b] = self.support_um();
         let n = (((b - a) / RULE_PIECE_UM).ceil() as usize).max(1);
         let h = (b - a) / n as f64;
-        let mut rule = MeanRule {
-            nodes_um: Vec::with_capacity(8 * n),
-            weights: Vec::with_capacity(8 * n),
-        };
-        for i in 0..n {
-            let mid = a + (i as f64 + 0.5) * h;
-            for (x, w) in GL8_NODES.iter().zip(GL8_WEIGHTS) {
-                rule.nodes_um.push(mid + 0.5 * h * x);
-                rule.weights.push(w * 0.5 * h / (b - a));
-            }
-        }
-        if let Response::Table(s) = self {
-            rule.weights.iter_mut().for_each(|w| *w = 0.0);
-            let mut den = 0.0;
-            for k in self.knots().windows(2) {
-                let (ka, kb) = (k[0], k[1]);
-                let m = ((kb - ka) / 10.0).ceil().max(1.0) as usize;
-                let hk = (kb - ka) / m as f64;
-                for j in 0..m {
-                    let kmid = ka + (j as f64 + 0.5) * hk;
-                    for (x, w) in GL_NODES.iter().zip(GL_WEIGHTS) {
-                        let nm = kmid + 0.5 * hk * x;
-                        let wr = w * 0.5 * hk * s.at(nm);
-                        den += wr;
-                        // The node's piece, and its place there on [−1, 1].
-                        let l = nm / 1000.0;
-                        let i = (((l - a) / h) as usize).min(n - 1);
-                        let u = (l - (a + (i as f64 + 0.5) * h)) / (0.5 * h);
-                        for (q, weight) in rule.weights[8 * i..8 * i + 8].iter_mut().enumerate() {
-                            *weight += wr * lagrange8(q, u);
+        let mid = |i: usize| a + (i as f64 + 0.5) * h;
+        let nodes_um = (0..n)
+            .flat_map(|i| GL8_NODES.iter().map(move |x| mid(i) + 0.5 * h * x))
+            .collect();
+        let weights = match self {
+            Response::Box { .. } => (0..n)
+                .flat_map(|_| GL8_WEIGHTS.iter().map(|w| w * 0.5 * h / (b - a)))
+                .collect(),
+            Response::Table(s) => {
+                let mut weights = vec![0.0; 8 * n];
+                let mut den = 0.0;
+                for k in self.knots().windows(2) {
+                    let (ka, kb) = (k[0], k[1]);
+                    let m = ((kb - ka) / 10.0).ceil().max(1.0) as usize;
+                    let hk = (kb - ka) / m as f64;
+                    for j in 0..m {
+                        let kmid = ka + (j as f64 + 0.5) * hk;
+                        for (x, w) in GL_NODES.iter().zip(GL_WEIGHTS) {
+                            let nm = kmid + 0.5 * hk * x;
+                            let wr = w * 0.5 * hk * s.at(nm);
+                            den += wr;
+                            // The node's piece, and its place there on [−1, 1].
+                            let l = nm / 1000.0;
+                            let i = (((l - a) / h) as usize).min(n - 1);
+                            let u = (l - mid(i)) / (0.5 * h);
+                            for (q, weight) in weights[8 * i..8 * i + 8].iter_mut().enumerate() {
+                                *weight += wr * lagrange8(q, u);
+                            }
                         }
                     }
                 }
+                weights.iter_mut().for_each(|w| *w /= den);
+                weights
             }
-            rule.weights.iter_mut().for_each(|w| *w /= den);
+        };
+        MeanRule { nodes_um, weights }
+    }
+
+    /// The band's centre (µm), as the band-centre approximation and band placement take it:
+    /// (λ1 + λ2)/2 of a box, the response-weighted mean wavelength ∫ r λ dλ / ∫ r dλ of a
+    /// table.
+    pub fn centre_um(&self) -> f64 {
+        match self {
+            Response::Box { range_um } => 0.5 * (range_um[0] + range_um[1]),
+            Response::Table(_) => self.mean_of(|l| l),
         }
-        rule
     }
 }
 

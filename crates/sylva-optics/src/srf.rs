@@ -72,7 +72,7 @@ mod tests {
                 1610.0, 2190.0,
             ];
             for ((n, srf), c) in bands.iter().zip(nominal) {
-                let centre = Response::Table(srf.clone()).mean_of(|l| l) * 1000.0;
+                let centre = Response::Table(srf.clone()).centre_um() * 1000.0;
                 assert!((centre - c).abs() < 15.0, "{s} {n}: {centre} nm vs {c}");
             }
         }
@@ -84,7 +84,7 @@ mod tests {
         assert_eq!(bands.len(), 9);
         // OLI B4 (red) is 636–673 nm at half maximum.
         let b4 = Response::Table(bands[3].1.clone());
-        let c = b4.mean_of(|l| l) * 1000.0;
+        let c = b4.centre_um() * 1000.0;
         assert!((c - 655.0).abs() < 5.0, "{c}");
         assert!(sensor("landsat-7-etm").is_none());
     }
@@ -102,7 +102,7 @@ mod tests {
             443.0, 482.0, 561.0, 655.0, 865.0, 1609.0, 2201.0, 590.0, 1373.0,
         ];
         for ((n, srf), c) in bands.iter().zip(nominal) {
-            let centre = Response::Table(srf.clone()).mean_of(|l| l) * 1000.0;
+            let centre = Response::Table(srf.clone()).centre_um() * 1000.0;
             assert!((centre - c).abs() < 10.0, "{n}: {centre} nm vs {c}");
         }
     }
@@ -115,7 +115,7 @@ mod tests {
             assert_eq!(names, ["B10", "B11"], "{s}");
             // TIRS band centres 10.9 and 12.0 µm (USGS).
             for ((n, srf), c) in bands.iter().zip([10.9, 12.0]) {
-                let centre = Response::Table(srf.clone()).mean_of(|l| l);
+                let centre = Response::Table(srf.clone()).centre_um();
                 assert!((centre - c).abs() < 0.15, "{s} {n}: {centre} µm vs {c}");
             }
         }

@@ -201,10 +201,7 @@ impl PlanckTable {
             start,
             key0,
             key_shift,
-            centre_um: match &response {
-                Response::Box { range_um } => 0.5 * (range_um[0] + range_um[1]),
-                Response::Table(_) => rule.mean_of(|l| l),
-            },
+            centre_um: response.centre_um(),
             response,
             rule,
         }
@@ -220,8 +217,7 @@ impl PlanckTable {
         &self.response
     }
 
-    /// The band's centre (µm) for the band-centre approximation: (λ1 + λ2)/2 of a box, the
-    /// response-weighted mean wavelength ∫ r λ dλ / ∫ r dλ of a table.
+    /// The band's centre (µm) for the band-centre approximation ([`Response::centre_um`]).
     pub fn centre_um(&self) -> f64 {
         self.centre_um
     }

@@ -89,8 +89,8 @@ pub struct ViewImage {
 /// of it `backend_setup`), or waiting for that setup (`backend_wait`) where it ran on another
 /// thread while the scene was made, checking the spec against the scene, the render, hashing
 /// the scene (which `sylva_exp::execute` does alongside the render, listed `during` it;
-/// run.json files of earlier versions list it on its own) and writing the outputs. Every other stage (`trace`, `blas_build`, ...)
-/// lies inside one.
+/// run.json files of earlier versions list it on its own) and writing the outputs. Every other
+/// stage (`trace`, `blas_build`, ...) lies inside one.
 pub const TOP_LEVEL_STAGES: [&str; 12] = [
     "process_start",
     "load",
