@@ -369,10 +369,10 @@ impl Response {
         let n = (((b - a) / RULE_PIECE_UM).ceil() as usize).max(1);
         let h = (b - a) / n as f64;
         let mid = |i: usize| a + (i as f64 + 0.5) * h;
-        let nodes_um = (0..n)
+        let nodes_um: Vec<f64> = (0..n)
             .flat_map(|i| GL8_NODES.iter().map(move |x| mid(i) + 0.5 * h * x))
             .collect();
-        let weights = match self {
+        let weights: Vec<f64> = match self {
             Response::Box { .. } => (0..n)
                 .flat_map(|_| GL8_WEIGHTS.iter().map(|w| w * 0.5 * h / (b - a)))
                 .collect(),
@@ -403,17 +403,20 @@ impl Response {
                 weights
             }
         };
-        MeanRule { nodes_um, weights }
+        let centre_um = match self {
+            Response::Box { range_um } => 0.5 * (range_um[0] + range_um[1]),
+            Response::Table(_) => nodes_um.iter().zip(&weights).map(|(l, w)| w * l).sum(),
+        };
+        MeanRule {
+            nodes_um,
+            weights,
+            centre_um,
+        }
     }
 
-    /// The band's centre (µm), as the band-centre approximation and band placement take it:
-    /// (λ1 + λ2)/2 of a box, the response-weighted mean wavelength ∫ r λ dλ / ∫ r dλ of a
-    /// table.
+    /// The band's centre (µm) ([`MeanRule::centre_um`]).
     pub fn centre_um(&self) -> f64 {
-        match self {
-            Response::Box { range_um } => 0.5 * (range_um[0] + range_um[1]),
-            Response::Table(_) => self.mean_of(|l| l),
-        }
+        self.mean_rule().centre_um()
     }
 }
 
@@ -437,6 +440,7 @@ fn lagrange8(k: usize, u: f64) -> f64 {
 pub struct MeanRule {
     nodes_um: Vec<f64>,
     weights: Vec<f64>,
+    centre_um: f64,
 }
 
 impl MeanRule {
@@ -446,6 +450,13 @@ impl MeanRule {
             .iter()
             .copied()
             .zip(self.weights.iter().copied())
+    }
+
+    /// The band's centre (µm), as the band-centre approximation and band placement take it:
+    /// (λ1 + λ2)/2 of a box, the response-weighted mean wavelength ∫ r λ dλ / ∫ r dλ of a
+    /// table.
+    pub fn centre_um(&self) -> f64 {
+        self.centre_um
     }
 
     /// Σ wᵢ f(λᵢ): the response-weighted mean of `f(λ_µm)`.

@@ -123,10 +123,8 @@ pub fn centre_temperature(centre_um: f64, radiance: f64) -> f64 {
 #[derive(Clone, Debug)]
 pub struct PlanckTable {
     response: Response,
-    /// The response's quadrature rule, built once.
+    /// The response's quadrature rule (and centre), built once.
     rule: MeanRule,
-    /// [`PlanckTable::centre_um`], worked out once.
-    centre_um: f64,
     t0: f64,
     dt: f64,
     l: Vec<f64>,
@@ -201,7 +199,6 @@ impl PlanckTable {
             start,
             key0,
             key_shift,
-            centre_um: response.centre_um(),
             response,
             rule,
         }
@@ -217,9 +214,9 @@ impl PlanckTable {
         &self.response
     }
 
-    /// The band's centre (µm) for the band-centre approximation ([`Response::centre_um`]).
+    /// The band's centre (µm) for the band-centre approximation ([`MeanRule::centre_um`]).
     pub fn centre_um(&self) -> f64 {
-        self.centre_um
+        self.rule.centre_um()
     }
 
     /// The band-centre brightness temperature of `radiance` ([`centre_temperature`] at
