@@ -330,20 +330,7 @@ impl Scene {
                 None => h.update(&[0]),
             };
         }
-        len(&mut h, self.meshes.len());
-        for mesh in &self.meshes {
-            len(&mut h, mesh.positions.len());
-            h.update(bytemuck::cast_slice(&mesh.positions));
-            len(&mut h, mesh.triangles.len());
-            h.update(bytemuck::cast_slice(&mesh.triangles));
-            len(&mut h, mesh.materials.len());
-            h.update(bytemuck::cast_slice(&mesh.materials));
-        }
-        len(&mut h, self.instances.len());
-        for inst in &self.instances {
-            h.update(&inst.mesh.to_le_bytes());
-            h.update(bytemuck::cast_slice(&inst.transform.to_cols_array()));
-        }
+        self.hash_meshes_and_instances(&mut h);
         h.finalize().to_hex().to_string()
     }
 
@@ -356,9 +343,6 @@ impl Scene {
     pub fn geometry_hash(&self) -> String {
         let mut h = blake3::Hasher::new();
         h.update(b"sylva-geometry-v1");
-        let len = |h: &mut blake3::Hasher, n: usize| {
-            h.update(&(n as u64).to_le_bytes());
-        };
         for v in self.tile.x.iter().chain(&self.tile.y) {
             h.update(&v.to_le_bytes());
         }
@@ -367,21 +351,31 @@ impl Scene {
             Some(g) => h.update(&[1]).update(&g.to_le_bytes()),
             None => h.update(&[0]),
         };
-        len(&mut h, self.meshes.len());
+        self.hash_meshes_and_instances(&mut h);
+        h.finalize().to_hex().to_string()
+    }
+
+    /// Feeds the meshes (positions, triangles, per-triangle materials) and the instances (mesh
+    /// index, transform) to `h`, each list length-prefixed: the part that both
+    /// [`Scene::content_hash`] and [`Scene::geometry_hash`] hash alike.
+    fn hash_meshes_and_instances(&self, h: &mut blake3::Hasher) {
+        let len = |h: &mut blake3::Hasher, n: usize| {
+            h.update(&(n as u64).to_le_bytes());
+        };
+        len(h, self.meshes.len());
         for mesh in &self.meshes {
-            len(&mut h, mesh.positions.len());
+            len(h, mesh.positions.len());
             h.update(bytemuck::cast_slice(&mesh.positions));
-            len(&mut h, mesh.triangles.len());
+            len(h, mesh.triangles.len());
             h.update(bytemuck::cast_slice(&mesh.triangles));
-            len(&mut h, mesh.materials.len());
+            len(h, mesh.materials.len());
             h.update(bytemuck::cast_slice(&mesh.materials));
         }
-        len(&mut h, self.instances.len());
+        len(h, self.instances.len());
         for inst in &self.instances {
             h.update(&inst.mesh.to_le_bytes());
             h.update(bytemuck::cast_slice(&inst.transform.to_cols_array()));
         }
-        h.finalize().to_hex().to_string()
     }
 }
 
