@@ -165,12 +165,7 @@ pub fn forest_spec(p: &ForestParams, scene: &Scene) -> RenderSpec {
                 footprint: None,
                 z_ref: None,
             },
-            views: vec![View {
-                label: String::new(),
-                zenith_deg: 0.0,
-                azimuth_deg: 0.0,
-                signed_zenith_deg: None,
-            }],
+            views: vec![View::nadir()],
             spp: p.spp,
             stderr_target: None,
         }],

@@ -106,12 +106,7 @@ fn spec() -> RenderSpec {
                 footprint: None,
                 z_ref: None,
             },
-            views: vec![View {
-                label: String::new(),
-                zenith_deg: 0.0,
-                azimuth_deg: 0.0,
-                signed_zenith_deg: None,
-            }],
+            views: vec![View::nadir()],
             spp: 64,
             stderr_target: None,
         }],

@@ -526,12 +526,7 @@ mod tests {
                     footprint: None,
                     z_ref: None,
                 },
-                views: vec![View {
-                    label: String::new(),
-                    zenith_deg: 0.0,
-                    azimuth_deg: 0.0,
-                    signed_zenith_deg: None,
-                }],
+                views: vec![View::nadir()],
                 spp: 4,
                 stderr_target: None,
             }],

@@ -166,12 +166,7 @@ mod tests {
             assert!(pass.n_bands <= MAX_BANDS);
             let view = ViewImage {
                 sensor: "s".into(),
-                view: View {
-                    label: String::new(),
-                    zenith_deg: 0.0,
-                    azimuth_deg: 0.0,
-                    signed_zenith_deg: None,
-                },
+                view: View::nadir(),
                 width: 1,
                 height: 1,
                 spp: 4,

@@ -76,6 +76,18 @@ pub struct View {
     pub signed_zenith_deg: Option<f64>,
 }
 
+impl View {
+    /// The single straight-down view of a one-view sensor (no label, zenith and azimuth 0).
+    pub fn nadir() -> View {
+        View {
+            label: String::new(),
+            zenith_deg: 0.0,
+            azimuth_deg: 0.0,
+            signed_zenith_deg: None,
+        }
+    }
+}
+
 /// The geometry of a sensor.
 #[derive(Clone, Debug, PartialEq)]
 pub enum SensorKind {

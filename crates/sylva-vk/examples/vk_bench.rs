@@ -137,12 +137,7 @@ fn main() {
                     footprint: None,
                     z_ref: None,
                 },
-                views: vec![View {
-                    label: String::new(),
-                    zenith_deg: 0.0,
-                    azimuth_deg: 0.0,
-                    signed_zenith_deg: None,
-                }],
+                views: vec![View::nadir()],
                 spp: 16,
                 stderr_target: None,
             }],
