@@ -287,7 +287,7 @@ fn write_files(result: &RunResult, out_dir: &Path) -> Result<Vec<PathBuf>> {
             })
             .collect();
         drop(tx);
-        let written = writer.join().expect("the writer thread does not panic");
+        let written = crate::run::joined(writer);
         let paths = encoded?;
         written?;
         Ok(paths.into_iter().flatten().collect())

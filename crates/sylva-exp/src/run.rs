@@ -98,10 +98,7 @@ pub fn execute(
         });
         // More bands than one pass carries: passes over the same scene, put back together.
         let render = sylva_render::render_bands(renderer, scene, &passes, opts.progress);
-        let hashed = hash
-            .join()
-            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
-        (render, hashed)
+        (render, joined(hash))
     });
     let render = render?;
     info.timings.push(seconds_since(t, "render"));
@@ -174,4 +171,11 @@ pub fn run(
     let mut opts = opts.clone();
     opts.execute.info.timings.push(seconds_since(t, "generate"));
     render_scene_into(exp, &scene, renderer, &opts, folder)
+}
+
+/// What the thread of `handle` returned; its panic goes on in the caller.
+pub fn joined<T>(handle: std::thread::ScopedJoinHandle<'_, T>) -> T {
+    handle
+        .join()
+        .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
 }

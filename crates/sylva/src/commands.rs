@@ -197,13 +197,6 @@ const FLAT_WARN_NODES: usize = 100_000;
 /// Above this many drawn triangles a flattened export gets a warning.
 const FLAT_WARN_TRIANGLES: u64 = 100_000_000;
 
-/// What the thread of `handle` returned; its panic goes on in the caller.
-fn joined<T>(handle: std::thread::ScopedJoinHandle<'_, T>) -> T {
-    handle
-        .join()
-        .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
-}
-
 fn run(
     path: &Path,
     scene_file: Option<&Path>,
@@ -258,8 +251,8 @@ fn run(
             });
             let scene = make_scene(&exp, scene_file, force, &mut info);
             let t = Instant::now();
-            let chosen = joined(setup);
-            let tables = joined(tables);
+            let chosen = sylva_exp::run::joined(setup);
+            let tables = sylva_exp::run::joined(tables);
             let waited = t.elapsed().as_secs_f64();
             // A scene that cannot be made is the first error to report, as before the overlap.
             Ok((scene?, chosen?, tables, waited))
