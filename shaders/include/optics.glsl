@@ -318,6 +318,43 @@ bool prism_contains_xy(Prism prism, vec3 p) {
     return p.x >= prism.x.x && p.x <= prism.x.y && p.y >= prism.y.x && p.y <= prism.y.y;
 }
 
+// The faces of the prism's axis 0 (x), 1 (y) or 2 (z).
+vec2 prism_faces(Prism prism, uint axis) {
+    return axis == 0u ? prism.x : (axis == 1u ? prism.y : prism.z);
+}
+
+// Mirrors sylva_optics::boundary::Prism::slab_entry (false stands for None).
+bool prism_slab_entry(Prism prism, vec3 o, vec3 d, uint axes, float t_max, out vec3 entry) {
+    entry = o;
+    float t_enter = 0.0;
+    float t_leave = F32_INFINITY;
+    for (uint axis = 0u; axis < axes; ++axis) {
+        vec2 faces = prism_faces(prism, axis);
+        float ov = o[axis];
+        float dv = d[axis];
+        if (dv == 0.0) {
+            if (ov < faces.x || ov > faces.y) {
+                return false;
+            }
+            continue;
+        }
+        float a = (faces.x - ov) / dv;
+        float b = (faces.y - ov) / dv;
+        t_enter = max(t_enter, min(a, b));
+        t_leave = min(t_leave, max(a, b));
+    }
+    if (t_enter > t_leave || t_enter > t_max) {
+        return false;
+    }
+    vec3 q = o + d * t_enter;
+    for (uint axis = 0u; axis < axes; ++axis) {
+        vec2 faces = prism_faces(prism, axis);
+        q[axis] = clamp(q[axis], faces.x, faces.y);
+    }
+    entry = q;
+    return true;
+}
+
 // ---------------------------------------------------------------------------------------------
 // sensor
 
@@ -351,30 +388,10 @@ bool ortho_start(vec3 p, vec3 to_sensor, Prism prism, bool periodic, out vec3 st
     if (prism_contains_xy(prism, start)) {
         return true;
     }
-    vec3 d = -to_sensor;
-    float t_enter = 0.0;
-    float t_leave = F32_INFINITY;
-    for (uint axis = 0u; axis < 2u; ++axis) {
-        vec2 faces = axis == 0u ? prism.x : prism.y;
-        float o = start[axis];
-        float dv = d[axis];
-        if (dv == 0.0) {
-            if (o < faces.x || o > faces.y) {
-                return false;
-            }
-            continue;
-        }
-        float a = (faces.x - o) / dv;
-        float b = (faces.y - o) / dv;
-        t_enter = max(t_enter, min(a, b));
-        t_leave = min(t_leave, max(a, b));
-    }
-    if (t_enter > t_leave || t_enter > t) {
+    vec3 q;
+    if (!prism_slab_entry(prism, start, -to_sensor, 2u, t, q)) {
         return false;
     }
-    vec3 q = start + d * t_enter;
-    q.x = clamp(q.x, prism.x.x, prism.x.y);
-    q.y = clamp(q.y, prism.y.x, prism.y.y);
     start_out = q;
     return true;
 }
@@ -465,30 +482,10 @@ bool camera_start(vec3 position, vec3 d, Prism prism, bool periodic, out vec3 st
         return true;
     }
     // Slab entry into the box under the open boundary.
-    float t_enter = 0.0;
-    float t_leave = F32_INFINITY;
-    for (uint axis = 0u; axis < 3u; ++axis) {
-        vec2 faces = axis == 0u ? prism.x : (axis == 1u ? prism.y : prism.z);
-        float ov = o[axis];
-        float dv = d[axis];
-        if (dv == 0.0) {
-            if (ov < faces.x || ov > faces.y) {
-                return false;
-            }
-            continue;
-        }
-        float a = (faces.x - ov) / dv;
-        float b = (faces.y - ov) / dv;
-        t_enter = max(t_enter, min(a, b));
-        t_leave = min(t_leave, max(a, b));
-    }
-    if (t_enter > t_leave) {
+    vec3 q;
+    if (!prism_slab_entry(prism, o, d, 3u, F32_INFINITY, q)) {
         return false;
     }
-    vec3 q = o + d * t_enter;
-    q.x = clamp(q.x, prism.x.x, prism.x.y);
-    q.y = clamp(q.y, prism.y.x, prism.y.y);
-    q.z = clamp(q.z, prism.z.x, prism.z.y);
     start = q;
     return true;
 }

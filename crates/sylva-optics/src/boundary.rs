@@ -119,6 +119,36 @@ impl Prism {
     pub fn contains_xy(&self, p: Vec3) -> bool {
         p.x >= self.x[0] && p.x <= self.x[1] && p.y >= self.y[0] && p.y <= self.y[1]
     }
+
+    /// Where the ray from `o` along `d` enters the slabs of the prism's first `axes` axes (2:
+    /// the footprint's x and y faces, 3: the whole box), within distance `t_max`: the entry
+    /// point clamped onto those slabs, or `None` when the ray misses them or enters later.
+    pub fn slab_entry(&self, o: Vec3, d: Vec3, axes: usize, t_max: f32) -> Option<Vec3> {
+        let faces = [self.x, self.y, self.z];
+        let mut t_enter = 0.0f32;
+        let mut t_leave = f32::INFINITY;
+        for axis in 0..axes {
+            let [lo, hi] = faces[axis];
+            let (ov, dv) = (o[axis], d[axis]);
+            if dv == 0.0 {
+                if ov < lo || ov > hi {
+                    return None;
+                }
+                continue;
+            }
+            let (a, b) = ((lo - ov) / dv, (hi - ov) / dv);
+            t_enter = t_enter.max(a.min(b));
+            t_leave = t_leave.min(a.max(b));
+        }
+        if t_enter > t_leave || t_enter > t_max {
+            return None;
+        }
+        let mut q = o + d * t_enter;
+        for axis in 0..axes {
+            q[axis] = q[axis].clamp(faces[axis][0], faces[axis][1]);
+        }
+        Some(q)
+    }
 }
 
 /// Distance along a ray coordinate to the face it travels toward (infinite when parallel).
@@ -152,6 +182,45 @@ mod tests {
         y: [0.0, 20.0],
         z: [0.0, 5.0],
     };
+
+    #[test]
+    fn slab_entry_finds_where_a_ray_enters() {
+        // From x = −4 along +x (and down): enters the x slab at t = 4, inside the y slab.
+        let d = Vec3::new(1.0, 0.0, -0.5);
+        let o = Vec3::new(-4.0, 10.0, 4.0);
+        assert_eq!(
+            P.slab_entry(o, d, 2, f32::INFINITY),
+            Some(Vec3::new(0.0, 10.0, 2.0))
+        );
+        assert_eq!(
+            P.slab_entry(o, d, 3, f32::INFINITY),
+            Some(Vec3::new(0.0, 10.0, 2.0))
+        );
+        // Entering later than t_max, or never (parallel outside a slab, or past its corner).
+        assert_eq!(P.slab_entry(o, d, 2, 3.9), None);
+        assert_eq!(
+            P.slab_entry(Vec3::new(-4.0, 30.0, 4.0), Vec3::X, 2, f32::INFINITY),
+            None
+        );
+        let past = Vec3::new(1.0, -1.0, 0.0).normalize();
+        assert_eq!(
+            P.slab_entry(Vec3::new(-4.0, 2.0, 1.0), past, 2, f32::INFINITY),
+            None
+        );
+        // Two axes leave z free; three clamp the entry into the box, and a ray from above the
+        // top enters through it.
+        let high = Vec3::new(-1.0, 10.0, 9.0);
+        assert_eq!(
+            P.slab_entry(high, Vec3::X, 2, f32::INFINITY),
+            Some(Vec3::new(0.0, 10.0, 9.0))
+        );
+        assert_eq!(P.slab_entry(high, Vec3::X, 3, f32::INFINITY), None);
+        let down = Vec3::new(0.0, 0.0, -1.0);
+        assert_eq!(
+            P.slab_entry(Vec3::new(5.0, 5.0, 9.0), down, 3, f32::INFINITY),
+            Some(Vec3::new(5.0, 5.0, 5.0))
+        );
+    }
 
     #[test]
     fn exits_through_the_nearest_face() {

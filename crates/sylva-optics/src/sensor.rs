@@ -47,35 +47,8 @@ pub fn ortho_start(p: Vec3, to_sensor: Vec3, prism: &Prism, periodic: bool) -> O
     if prism.contains_xy(start) {
         return Some(start);
     }
-    // Walk from `start` along d = −to_sensor to the entry of the prism's footprint.
-    let d = -to_sensor;
-    let mut t_enter = 0.0f32;
-    let mut t_leave = f32::INFINITY;
-    for axis in 0..2 {
-        let (lo, hi) = if axis == 0 {
-            (prism.x[0], prism.x[1])
-        } else {
-            (prism.y[0], prism.y[1])
-        };
-        let o = start[axis];
-        let dv = d[axis];
-        if dv == 0.0 {
-            if o < lo || o > hi {
-                return None;
-            }
-            continue;
-        }
-        let (a, b) = ((lo - o) / dv, (hi - o) / dv);
-        t_enter = t_enter.max(a.min(b));
-        t_leave = t_leave.min(a.max(b));
-    }
-    if t_enter > t_leave || t_enter > t {
-        return None;
-    }
-    let mut q = start + d * t_enter;
-    q.x = q.x.clamp(prism.x[0], prism.x[1]);
-    q.y = q.y.clamp(prism.y[0], prism.y[1]);
-    Some(q)
+    // Walk from `start` along −`to_sensor` to the entry of the prism's footprint.
+    prism.slab_entry(start, -to_sensor, 2, t)
 }
 
 /// A pinhole (frame) camera: rays from `position` through the pixels of an image plane at unit
@@ -251,33 +224,7 @@ pub fn camera_start(position: Vec3, d: Vec3, prism: &Prism, periodic: bool) -> O
         return Some(o);
     }
     // Slab entry into the box under the open boundary.
-    let mut t_enter = 0.0f32;
-    let mut t_leave = f32::INFINITY;
-    for axis in 0..3 {
-        let (lo, hi) = match axis {
-            0 => (prism.x[0], prism.x[1]),
-            1 => (prism.y[0], prism.y[1]),
-            _ => (prism.z[0], prism.z[1]),
-        };
-        let (ov, dv) = (o[axis], d[axis]);
-        if dv == 0.0 {
-            if ov < lo || ov > hi {
-                return None;
-            }
-            continue;
-        }
-        let (a, b) = ((lo - ov) / dv, (hi - ov) / dv);
-        t_enter = t_enter.max(a.min(b));
-        t_leave = t_leave.min(a.max(b));
-    }
-    if t_enter > t_leave {
-        return None;
-    }
-    let mut q = o + d * t_enter;
-    q.x = q.x.clamp(prism.x[0], prism.x[1]);
-    q.y = q.y.clamp(prism.y[0], prism.y[1]);
-    q.z = q.z.clamp(prism.z[0], prism.z[1]);
-    Some(q)
+    prism.slab_entry(o, d, 3, f32::INFINITY)
 }
 
 #[cfg(test)]
