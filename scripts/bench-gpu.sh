@@ -2,7 +2,8 @@
 # The GPU figures that issues 16 and 17 ask for, in one run on the GPU host (each step's lines
 # also go to OUT_DIR/*.log; record them in docs/BENCHMARKS.md with the device and date):
 #   - the very first process on the machine (issue 17, fresh-machine wall time);
-#   - the cost per band: scenes/bench/hyperspectral-8 against -211, render stage (issue 16);
+#   - the cost per band: scenes/bench/hyperspectral-8 against -211, render stage, and what a pass
+#     costs with 1, 2, 4, 8 and 211 bands at 500 x 500 (scripts/bands-per-pass.sh) (issue 16);
 #   - `sylva bench --trees 300000` trace and rays/s, BEFORE against NEW alternating, and NEW with
 #     1 and 4 samples a launch instead of all 16 in one (issue 17.5);
 #   - pipeline creation with no cache, BEFORE against NEW (issue 17.2 and 17.6);
@@ -32,6 +33,8 @@ for i in $(seq "$ROUNDS"); do
             stages "$OUT/$sc/run.json" "$sc"
     done
 done 2>&1 | tee "$OUT/bands.log"
+# What a pass costs against the bands it carries, at 500 x 500 (issue 16).
+bash scripts/bands-per-pass.sh "$NEW" vulkan 0.012 "$OUT/bands-per-pass" "$ROUNDS" 2>&1 | tee "$OUT/bands-per-pass.log"
 bins=(new)
 [ -n "$BEFORE" ] && bins=(before new)
 binary() { if [ "$1" = before ]; then echo "$BEFORE"; else echo "$NEW"; fi; }
