@@ -2,8 +2,8 @@
 # What one pass costs against the bands it carries (issue 16, docs/BENCHMARKS.md): the 8-band
 # bench file cut to 1, 2, 4 and 8 of its bands (`only:`), and all 211 bands (27 passes), at a
 # finer resolution than the bench files' 24 x 24 pixels, run alternating ROUNDS times. Prints
-# one line per run: bands, render stage, trace and rays from run.json. The YAMLs it makes
-# beside the bench files are removed on exit.
+# one line per run: the bands and run.json's stages and rays (scripts/timings.py). The YAMLs it
+# makes beside the bench files are removed on exit.
 #
 #   bash scripts/bands-per-pass.sh [SYLVA_BINARY] [BACKEND] [RESOLUTION_M] [OUT_DIR] [ROUNDS] [BAND_COUNTS]
 #
@@ -23,11 +23,10 @@ declare -A only=(
     [1]="[h1000]"
     [2]="[h400, h1000]"
     [4]="[h400, h1000, h1600, h2200]"
-    [8]="[h400, h700, h1000, h1300, h1600, h1900, h2200, h2500]"
 )
 for n in $COUNTS; do
-    if [ "$n" = 211 ]; then
-        sed "s#resolution: 0.25}#resolution: $RES}#" "$bench/hyperspectral-211.yaml" > "$bench/.bpp-$n.yaml"
+    if [ "$n" = 8 ] || [ "$n" = 211 ]; then   # the bench files as they are, finer
+        sed "s#resolution: 0.25}#resolution: $RES}#" "$bench/hyperspectral-$n.yaml" > "$bench/.bpp-$n.yaml"
     else
         sed -e "s#only: \[[^]]*\]#only: ${only[$n]:?band counts are 1, 2, 4, 8 or 211}#" \
             -e "s#resolution: 0.25}#resolution: $RES}#" "$bench/hyperspectral-8.yaml" > "$bench/.bpp-$n.yaml"
@@ -37,15 +36,6 @@ mkdir -p "$OUT"
 for i in $(seq "$ROUNDS"); do
     for n in $COUNTS; do
         "$S" run "$bench/.bpp-$n.yaml" --backend "$BACKEND" -q --output "$OUT/$n" >/dev/null
-        python3 - "$OUT/$n/run.json" "$n" <<'PY'
-import json, sys
-r = json.load(open(sys.argv[1]))
-t = {}
-for x in r["timings"]:
-    t[x["stage"]] = t.get(x["stage"], 0.0) + x["seconds"]
-rays = r.get("rays")
-print(f"{sys.argv[2]:>3} bands  render {t.get('render', float('nan')):.3f} s  "
-      f"trace {t.get('trace', float('nan')):.3f} s  rays {rays}")
-PY
+        python3 scripts/timings.py "$OUT/$n/run.json" "$n bands"
     done
 done

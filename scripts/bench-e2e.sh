@@ -17,17 +17,8 @@ mkdir -p "$OUT"
 CACHE=$(mktemp -d)
 DRIVER_CACHE=$(mktemp -d)
 
-stages() {
-    python3 - "$1" <<'EOF'
-import json, sys
-r = json.load(open(sys.argv[1] + "/run.json"))
-# Every stage as run.json lists it (the top-level ones and those inside them, such as trace).
-t = [(x["stage"] + (" (during %s)" % x["during"] if "during" in x else ""), x["seconds"])
-     for x in r["timings"]]
-print("  " + ", ".join(f"{n} {v:.3f}" for n, v in t),
-      f"| stages {r.get('stages_seconds', float('nan')):.3f} s, wall to run.json {r.get('wall_seconds') or float('nan'):.3f} s")
-EOF
-}
+# Every stage of run.json (those inside another marked "during"), their sum and the wall time.
+stages() { python3 scripts/timings.py "$1/run.json" "  stages"; }
 
 once() {
     local label=$1

@@ -18,9 +18,8 @@ BEFORE=${2:-}
 OUT=${3:-out/bench-gpu}
 ROUNDS=${4:-3}
 mkdir -p "$OUT"
-stages() {
-    python3 -c "import json,sys;r=json.load(open(sys.argv[1]));t={x['stage']:x['seconds'] for x in r['timings']};print(sys.argv[2], ' '.join('%s %.4f'%(k,v) for k,v in t.items()), 'wall %.3f'%r.get('wall_seconds',-1))" "$@"
-}
+# One line of timings from a run.json or a bench JSON: FILE LABEL.
+stages() { python3 scripts/timings.py "$@"; }
 { nvidia-smi --query-gpu=name,driver_version --format=csv,noheader 2>/dev/null; nproc; date -u; } | tee "$OUT/machine.log"
 t0=$(date +%s.%N)
 "$NEW" run scenes/perf/trees-300k.yaml --backend vulkan -q --output "$OUT/first" >/dev/null
@@ -41,13 +40,13 @@ binary() { if [ "$1" = before ]; then echo "$BEFORE"; else echo "$NEW"; fi; }
 for i in $(seq "$ROUNDS"); do
     for b in "${bins[@]}"; do
         "$(binary "$b")" bench --trees 300000 --backend vulkan --output "$OUT/bench-$b-$i.json" >/dev/null 2>&1
-        python3 -c "import json;r=json.load(open('$OUT/bench-$b-$i.json'))[0];st=dict(r['stages']);print('$b', 'trace %.4f s'%st['trace'], 'rays/s %.3e'%r['rays_per_s'], 'brf', r['image_brf'])"
+        stages "$OUT/bench-$b-$i.json" "$b"
     done
     # One sample per launch (each invocation traces one sample) and four, against the default.
     for k in 1 4; do
         "$NEW" bench --trees 300000 --backend vulkan --samples-per-launch "$k" \
             --output "$OUT/bench-spl$k-$i.json" >/dev/null 2>&1
-        python3 -c "import json;r=json.load(open('$OUT/bench-spl$k-$i.json'))[0];st=dict(r['stages']);print('new, $k samples a launch', 'trace %.4f s'%st['trace'], 'rays/s %.3e'%r['rays_per_s'], 'brf', r['image_brf'])"
+        stages "$OUT/bench-spl$k-$i.json" "new, $k samples a launch"
     done
 done 2>&1 | tee "$OUT/trace.log"
 # Pipeline creation with no cache at all (Sylva's empty, the driver's off), BEFORE against NEW:
